@@ -1,0 +1,4 @@
+add_executable(mqrbf_bench_interpolation interpolation_bench.cpp)
+target_link_libraries(mqrbf_bench_interpolation PRIVATE mqrbf::planner benchmark::benchmark)
+target_compile_definitions(mqrbf_bench_interpolation PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mqrbf_set_warnings(mqrbf_bench_interpolation)

@@ -1,0 +1,110 @@
+#pragma once
+// Radial kernels of the paper's Table 2 and their derivatives in the argument.
+//
+// Every kernel here satisfies a first-order linear ODE in r, so the k-th derivative
+// follows from the two before it by a three-term recurrence. That costs one
+// reciprocal square root (or one exp) per basis term for *all* orders, and avoids the
+// polynomial-in-r closed forms, whose large cancelling terms hurt in float.
+//
+//   u = r² + σ²,  f = u^p:   f^(k+1) = [2(p−k)·r·f^(k) + k(2p−k+1)·f^(k−1)] / u
+//   Gaussian e^{−r²/2σ²}:    f^(k+1) = −[r·f^(k) + k·f^(k−1)] / σ²
+//
+// For the multiquadric (p = ½) the recurrence starts from f'' = σ²·u^{−3/2} and runs
+// with p = −3/2: the p = ½ recurrence would compute f'' as (f − r·f′)/u, a
+// difference of two nearly equal numbers when |r| ≫ σ.
+
+#include <cstdint>
+
+#include "mqrbf/scalar_math.hpp"
+
+namespace mqrbf {
+
+enum class KernelType : std::uint8_t {
+  multiquadric = 0,          // √(r² + σ²)
+  gaussian = 1,              // exp(−r² / 2σ²)
+  inverse_multiquadric = 2,  // 1 / √(r² + σ²)
+  inverse_quadric = 3,       // 1 / (r² + σ²)
+};
+
+// Highest derivative order a caller may ask for. A basis term carries up to order 3
+// (a jerk condition in the Hermite form); locating jerk peaks needs its 4th and 5th
+// derivatives on top of that.
+inline constexpr int kMaxKernelDerivative = 8;
+
+// A kernel with its shape parameter, with the per-σ constants precomputed once.
+template <typename Scalar>
+struct KernelShape {
+  KernelType type = KernelType::multiquadric;
+  Scalar sigma_sq{};
+  Scalar inv_sigma_sq{};
+};
+
+template <typename Scalar>
+constexpr KernelShape<Scalar> make_kernel_shape(KernelType type, Scalar sigma) {
+  const Scalar sigma_sq = sigma * sigma;
+  return KernelShape<Scalar>{type, sigma_sq, Scalar(1) / sigma_sq};
+}
+
+namespace detail {
+
+// Given d[first] = f^(0) and d[first + 1] = f^(1) of f = c·u^p (u = r² + σ²), fills
+// d[first + 2 …] up to d[count − 1]. twice_p is 2p, an integer for every kernel here.
+template <typename Scalar>
+constexpr void power_recurrence(int twice_p, Scalar r, Scalar inv_u, int first, int count, Scalar* d) {
+  for (int k = 1; first + k + 1 < count; ++k) {
+    const Scalar a = Scalar(twice_p - 2 * k);
+    const Scalar b = Scalar(k * (twice_p - k + 1));
+    d[first + k + 1] = (a * r * d[first + k] + b * d[first + k - 1]) * inv_u;
+  }
+}
+
+}  // namespace detail
+
+// Writes φ^(k)(r) for k = 0 … count−1 into d. count ≤ kMaxKernelDerivative + 1;
+// callers pass a compile-time bound, so there is no run-time check here.
+template <typename Scalar>
+constexpr void kernel_derivatives(const KernelShape<Scalar>& shape, Scalar r, int count, Scalar* d) {
+  if (count <= 0) {
+    return;
+  }
+  if (shape.type == KernelType::gaussian) {
+    d[0] = exp(-(r * r) * shape.inv_sigma_sq / Scalar(2));
+    for (int k = 0; k + 1 < count; ++k) {
+      const Scalar previous = k > 0 ? Scalar(k) * d[k - 1] : Scalar(0);
+      d[k + 1] = -(r * d[k] + previous) * shape.inv_sigma_sq;
+    }
+    return;
+  }
+  const Scalar u = r * r + shape.sigma_sq;
+  switch (shape.type) {
+    case KernelType::multiquadric: {
+      const Scalar g = rsqrt(u);
+      const Scalar inv_u = g * g;
+      d[0] = u * g;
+      if (count > 1) d[1] = r * g;
+      if (count > 2) d[2] = shape.sigma_sq * g * inv_u;
+      if (count > 3) d[3] = Scalar(-3) * r * d[2] * inv_u;
+      detail::power_recurrence(-3, r, inv_u, 2, count, d);  // f'' = σ²·u^{−3/2}
+      return;
+    }
+    case KernelType::inverse_multiquadric: {
+      const Scalar g = rsqrt(u);
+      const Scalar inv_u = g * g;
+      d[0] = g;
+      if (count > 1) d[1] = -r * g * inv_u;
+      detail::power_recurrence(-1, r, inv_u, 0, count, d);
+      return;
+    }
+    case KernelType::inverse_quadric: {
+      const Scalar inv_u = Scalar(1) / u;
+      d[0] = inv_u;
+      if (count > 1) d[1] = Scalar(-2) * r * inv_u * inv_u;
+      detail::power_recurrence(-2, r, inv_u, 0, count, d);
+      return;
+    }
+    case KernelType::gaussian:
+      return;  // handled above; listed so that -Wswitch sees every kernel
+  }
+}
+
+}  // namespace mqrbf

@@ -1,0 +1,1 @@
+# Hardware abstraction (CanBus, Clock) arrives with the control loop (issue 5).

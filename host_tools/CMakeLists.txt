@@ -1,0 +1,20 @@
+# The planner library: task files, interpolation, analysis.
+add_library(mqrbf_planner
+  src/analysis.cpp
+  src/interpolation.cpp
+  src/task.cpp)
+add_library(mqrbf::planner ALIAS mqrbf_planner)
+target_include_directories(mqrbf_planner PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(mqrbf_planner PUBLIC mqrbf::firmware Eigen3::Eigen PRIVATE yaml-cpp)
+mqrbf_set_warnings(mqrbf_planner)
+
+# The command-line tool, build/bin/mqrbf.
+add_executable(mqrbf
+  cli/main.cpp
+  cli/analyze_command.cpp
+  cli/report.cpp)
+target_link_libraries(mqrbf PRIVATE mqrbf::planner CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(mqrbf PRIVATE MQRBF_VERSION="${PROJECT_VERSION}")
+mqrbf_set_warnings(mqrbf)

@@ -1,0 +1,26 @@
+#pragma once
+// Subcommands of the mqrbf tool. Each adds itself to the application and returns the
+// function that main() runs when that subcommand was given.
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace mqrbf::cli {
+
+// Documented in the README; scripts depend on them.
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitRejected = 1,  // valid input, but no acceptable trajectory (or verification failed)
+  kExitBadInput = 2,  // unreadable or invalid input: file, field or flag
+};
+
+using Runner = std::function<int()>;
+
+Runner add_analyze_command(CLI::App& app);
+
+// Prints "mqrbf: <message>" as one line on stderr and returns the exit code.
+int report_error(const std::string& message, ExitCode code);
+
+}  // namespace mqrbf::cli

@@ -1,0 +1,39 @@
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace mqrbf::cli;
+  CLI::App app{"mqrbf: smooth, jerk-limited joint trajectories from multiquadric radial basis functions"};
+  app.set_version_flag("--version", MQRBF_VERSION);
+  app.require_subcommand(1);
+  app.footer("Exit status: 0 ok, 1 no acceptable trajectory, 2 bad input.");
+
+  std::map<const CLI::App*, Runner> runners;
+  const auto add = [&](Runner runner) { runners.emplace(app.get_subcommands({}).back(), std::move(runner)); };
+  add(add_analyze_command(app));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::Success& success) {
+    return app.exit(success);  // --help, --version
+  } catch (const CLI::ParseError& error) {
+    return report_error(error.what(), kExitBadInput);
+  }
+  for (const auto& [subcommand, runner] : runners) {
+    if (subcommand->parsed()) {
+      return runner();
+    }
+  }
+  return report_error("no command given (try --help)", kExitBadInput);
+}
+
+namespace mqrbf::cli {
+
+int report_error(const std::string& message, ExitCode code) {
+  std::cerr << "mqrbf: " << message << std::endl;
+  return code;
+}
+
+}  // namespace mqrbf::cli

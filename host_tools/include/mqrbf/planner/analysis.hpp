@@ -1,0 +1,78 @@
+#pragma once
+// Kinematic analysis of a trajectory, exact rather than sampled: peaks are located as
+// roots of the next derivative (bracketed on a grid, refined by safeguarded Newton),
+// mean |q^(k)| comes from the values of q^(k−1) between the roots of q^(k), and the
+// jerk integral uses Gauss–Legendre quadrature per interval.
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "mqrbf/planner/trajectory.hpp"
+
+namespace mqrbf::planner {
+
+// A local extremum of one derivative of one joint (value signed), or an end point.
+struct Extremum {
+  double time = 0.0;
+  double value = 0.0;
+};
+
+// The largest |q^(k)| over [0, T] and where it occurs.
+struct Peak {
+  double value = 0.0;  // |q^(k)| at the peak
+  double time = 0.0;
+};
+
+struct JointMetrics {
+  std::string name;
+  double sigma = 0.0;
+  Peak position, velocity, acceleration, jerk;
+  double velocity_mean = 0.0;      // (1/T) ∫ |q'| dt
+  double acceleration_mean = 0.0;  // (1/T) ∫ |q''| dt
+  double jerk_mean = 0.0;          // (1/T) ∫ |q'''| dt
+  double jerk_rms = 0.0;           // √((1/T) ∫ q'''² dt)
+  double condition = 0.0;
+};
+
+struct Metrics {
+  double duration = 0.0;
+  double jerk_index = 0.0;  // JM of Eq. (3): Σ_j jerk_rms_j
+  std::vector<JointMetrics> joints;
+};
+
+struct AnalysisOptions {
+  // Grid on which sign changes of q^(k+1) are bracketed. The kernels vary on the scale
+  // of σ (≳ 0.1 s in practice); 200 points per interval leaves a wide margin.
+  int samples_per_interval = 200;
+  // Gauss–Legendre: each knot interval is split into this many pieces of 8 nodes.
+  int quadrature_pieces = 8;
+};
+
+// Every local extremum of q^(order) of one joint on [0, T] (order 0 … 3), with both
+// end points, in increasing time.
+std::vector<Extremum> extrema(const Trajectory& trajectory, int joint, int order, const AnalysisOptions& options = {});
+
+Metrics analyze(const Trajectory& trajectory, const AnalysisOptions& options = {});
+
+// n-point Gauss–Legendre nodes and weights on [−1, 1], computed once per n.
+struct QuadratureRule {
+  std::vector<double> nodes;
+  std::vector<double> weights;
+};
+const QuadratureRule& gauss_legendre_rule(int n);
+
+// ∫ f(t) dt over [a, b] with the n-point Gauss–Legendre rule.
+template <typename F>
+double integrate_gauss_legendre(double a, double b, int n, F&& f) {
+  const QuadratureRule& rule = gauss_legendre_rule(n);
+  const double half = 0.5 * (b - a);
+  const double mid = 0.5 * (a + b);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < rule.nodes.size(); ++i) {
+    sum += rule.weights[i] * f(mid + half * rule.nodes[i]);
+  }
+  return half * sum;
+}
+
+}  // namespace mqrbf::planner

@@ -1,0 +1,78 @@
+#pragma once
+// A planning task as read from a task file (YAML). The schema is documented in
+// docs/task-format.md and is a contract: fields may be added, never renamed.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mqrbf/kernel.hpp"
+#include "mqrbf/planner/result.hpp"
+
+namespace mqrbf::planner {
+
+enum class Units { deg, rad };
+enum class Form { paper, hermite };
+
+// Prescribed derivatives at one end of the motion; an empty optional leaves it free.
+struct EndConditions {
+  std::optional<double> velocity;
+  std::optional<double> acceleration;
+  std::optional<double> jerk;
+
+  // Derivative order k (1 = velocity, 2 = acceleration, 3 = jerk).
+  const std::optional<double>& of_order(int k) const;
+};
+
+struct Boundary {
+  // The paper's default: null velocity, acceleration and jerk at both ends.
+  EndConditions start{0.0, 0.0, 0.0};
+  EndConditions end{0.0, 0.0, 0.0};
+};
+
+struct Limits {
+  std::vector<double> velocity;      // one per joint, > 0
+  std::vector<double> acceleration;  // one per joint, > 0
+  std::vector<double> jerk;          // one per joint, > 0
+};
+
+struct InterpolationSettings {
+  KernelType kernel = KernelType::multiquadric;
+  Form form = Form::hermite;
+  double delta = 0.02;          // paper form: virtual centres at x_1 + kδh_1 (Eq. 21)
+  double max_condition = 1e10;  // refuse systems whose condition estimate exceeds this
+};
+
+struct Task {
+  std::string source;  // file the task came from, for messages
+  std::string name;
+  Units units = Units::deg;
+  std::vector<std::string> joints;
+  std::optional<Limits> limits;
+  Eigen::MatrixXd waypoints;     // one row per knot, one column per joint
+  std::vector<double> intervals;  // h_1 … h_{m−1}; empty when the file gives none
+  std::vector<double> sigma;      // one per joint (a single value in the file is repeated)
+  Boundary boundary;
+  InterpolationSettings interpolation;
+
+  int joint_count() const { return static_cast<int>(joints.size()); }
+  int knot_count() const { return static_cast<int>(waypoints.rows()); }
+};
+
+// Reads and validates a task file. Every failure is one line naming the file, the key
+// (and line, where known) and what is wrong.
+Result<Task> load_task(const std::filesystem::path& path);
+// The same from text; source_name stands for the file in messages.
+Result<Task> parse_task(std::string_view yaml_text, std::string_view source_name);
+
+std::string_view to_string(Units units);
+std::string_view to_string(Form form);
+std::string_view to_string(KernelType kernel);  // "mq", "ga", "imq", "iq"
+std::optional<Form> parse_form(std::string_view text);
+std::optional<KernelType> parse_kernel(std::string_view text);
+
+}  // namespace mqrbf::planner

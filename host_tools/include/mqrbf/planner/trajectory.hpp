@@ -1,0 +1,70 @@
+#pragma once
+// A multi-joint MQ-RBF trajectory: common knot times, one kernel, one σ and one
+// basis-term list per joint. Built by interpolate(); evaluated with the firmware's
+// evaluate_basis, the same code the controller runs.
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mqrbf/basis.hpp"
+#include "mqrbf/kernel.hpp"
+#include "mqrbf/planner/result.hpp"
+#include "mqrbf/planner/task.hpp"
+
+namespace mqrbf::planner {
+
+struct JointTrajectory {
+  std::string name;
+  double sigma = 1.0;
+  std::vector<BasisTerm<double>> basis;
+  double condition = 0.0;  // 1-norm condition estimate of the interpolation matrix
+
+  KernelShape<double> shape(KernelType kernel) const { return make_kernel_shape(kernel, sigma); }
+};
+
+// Position and its first three derivatives of every joint at one time.
+struct State {
+  Eigen::VectorXd q, v, a, j;
+};
+
+struct Trajectory {
+  KernelType kernel = KernelType::multiquadric;
+  Form form = Form::hermite;
+  Units units = Units::deg;
+  std::vector<double> knots;  // x_1 = 0 < x_2 < … < x_m
+  std::vector<JointTrajectory> joints;
+
+  double duration() const { return knots.empty() ? 0.0 : knots.back(); }
+  int joint_count() const { return static_cast<int>(joints.size()); }
+
+  // q^(order)(t) of one joint, order 0 … 5, for t inside [0, T]; no clamping.
+  double derivative(int joint, int order, double t) const;
+  // q, q', q'', q''' of every joint; outside [0, T] the end state is held
+  // (position of the nearest end, zero derivatives).
+  State at_time(double t) const;
+};
+
+// The parameters of one interpolation, separate from the task so that an optimiser
+// can vary intervals and σ without copying the task.
+struct InterpolationProblem {
+  const Eigen::MatrixXd* waypoints = nullptr;  // m × n
+  std::span<const double> intervals;           // m − 1
+  std::span<const double> sigma;               // n
+  const Boundary* boundary = nullptr;
+  InterpolationSettings settings;
+  std::span<const std::string> joint_names;    // n, for messages and output
+  Units units = Units::deg;
+};
+
+// Solves the interpolation system of every joint. Fails, naming the joint and what
+// to change, when a system is singular or its condition estimate exceeds
+// settings.max_condition.
+Result<Trajectory> interpolate(const InterpolationProblem& problem);
+
+// The task's own parameters; fails if the task gives no intervals.
+Result<Trajectory> interpolate(const Task& task);
+
+}  // namespace mqrbf::planner

@@ -1,0 +1,211 @@
+#include "mqrbf/planner/analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <numbers>
+
+namespace mqrbf::planner {
+namespace {
+
+constexpr int kHighestAnalysedOrder = 3;  // jerk
+
+// The grid on which sign changes are bracketed: knots included, so that a root at a
+// knot is never straddled by two cells in an unlucky way.
+std::vector<double> analysis_grid(const Trajectory& trajectory, int samples_per_interval) {
+  std::vector<double> grid;
+  const int per_interval = std::max(samples_per_interval, 2);
+  for (std::size_t i = 0; i + 1 < trajectory.knots.size(); ++i) {
+    const double a = trajectory.knots[i];
+    const double h = trajectory.knots[i + 1] - a;
+    for (int s = 0; s < per_interval; ++s) {
+      grid.push_back(a + h * s / per_interval);
+    }
+  }
+  grid.push_back(trajectory.duration());
+  return grid;
+}
+
+// Root of q^(order) in [a, b], where it changes sign: Newton on q^(order+1), falling
+// back to bisection whenever a step leaves the bracket.
+double refine_root(const Trajectory& trajectory, int joint, int order, double a, double b, double fa) {
+  double x = 0.5 * (a + b);
+  const double tolerance = 1e-13 * std::max(1.0, trajectory.duration());
+  for (int iteration = 0; iteration < 100 && b - a > tolerance; ++iteration) {
+    const double fx = trajectory.derivative(joint, order, x);
+    if (fx == 0.0) {
+      return x;
+    }
+    if ((fx > 0.0) == (fa > 0.0)) {
+      a = x;
+      fa = fx;
+    } else {
+      b = x;
+    }
+    const double slope = trajectory.derivative(joint, order + 1, x);
+    const double newton = x - fx / slope;
+    x = (slope != 0.0 && newton > a && newton < b) ? newton : 0.5 * (a + b);
+  }
+  return x;
+}
+
+// Times where q^(order) changes sign, in increasing order.
+std::vector<double> sign_changes(const Trajectory& trajectory, int joint, int order, const std::vector<double>& grid,
+                                 const std::vector<double>& values) {
+  std::vector<double> roots;
+  for (std::size_t i = 0; i + 1 < grid.size(); ++i) {
+    const double fa = values[i];
+    const double fb = values[i + 1];
+    if (fa == 0.0) {
+      if (i > 0) roots.push_back(grid[i]);
+    } else if ((fa > 0.0) != (fb > 0.0) && fb != 0.0) {
+      roots.push_back(refine_root(trajectory, joint, order, grid[i], grid[i + 1], fa));
+    }
+  }
+  return roots;
+}
+
+struct JointExtrema {
+  // extrema[k]: local extrema of q^(k), k = 0 … 3, end points included.
+  std::vector<Extremum> of_order[kHighestAnalysedOrder + 1];
+};
+
+JointExtrema locate_extrema(const Trajectory& trajectory, int joint, const std::vector<double>& grid) {
+  // q^(1) … q^(4) on the grid, one evaluation per grid point.
+  constexpr int kOrders = kHighestAnalysedOrder + 1;
+  std::vector<double> values[kOrders];
+  const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
+  const KernelShape<double> shape = jt.shape(trajectory.kernel);
+  for (std::vector<double>& column : values) {
+    column.resize(grid.size());
+  }
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    double d[kOrders];
+    evaluate_basis<double>(shape, jt.basis, grid[i], 1, kOrders, d);
+    for (int k = 0; k < kOrders; ++k) {
+      values[k][i] = d[k];
+    }
+  }
+  JointExtrema result;
+  const double end = trajectory.duration();
+  for (int k = 0; k <= kHighestAnalysedOrder; ++k) {
+    std::vector<Extremum>& list = result.of_order[k];
+    list.push_back({0.0, trajectory.derivative(joint, k, 0.0)});
+    for (double t : sign_changes(trajectory, joint, k + 1, grid, values[k])) {
+      list.push_back({t, trajectory.derivative(joint, k, t)});
+    }
+    list.push_back({end, trajectory.derivative(joint, k, end)});
+  }
+  return result;
+}
+
+Peak peak_of(const std::vector<Extremum>& list) {
+  Peak peak;
+  for (const Extremum& e : list) {
+    if (std::abs(e.value) > peak.value) {
+      peak = {std::abs(e.value), e.time};
+    }
+  }
+  return peak;
+}
+
+// ∫|q^(k)| dt: q^(k) keeps its sign between consecutive extrema of q^(k−1), so the
+// integral is the total variation of q^(k−1) over them — exact, no quadrature.
+double total_variation(const std::vector<Extremum>& extrema_of_lower_order) {
+  double sum = 0.0;
+  for (std::size_t i = 0; i + 1 < extrema_of_lower_order.size(); ++i) {
+    sum += std::abs(extrema_of_lower_order[i + 1].value - extrema_of_lower_order[i].value);
+  }
+  return sum;
+}
+
+QuadratureRule compute_gauss_legendre(int n) {
+  // Newton on the Legendre polynomial P_n from Chebyshev-like initial guesses.
+  QuadratureRule rule;
+  rule.nodes.resize(static_cast<std::size_t>(n));
+  rule.weights.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    double x = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5));
+    double derivative = 1.0;
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      double p0 = 1.0;
+      double p1 = x;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      // p1 = P_n(x), p0 = P_{n−1}(x)
+      derivative = n * (x * p1 - p0) / (x * x - 1.0);
+      const double step = p1 / derivative;
+      x -= step;
+      if (std::abs(step) < 1e-16) {
+        break;
+      }
+    }
+    rule.nodes[static_cast<std::size_t>(i)] = x;
+    rule.weights[static_cast<std::size_t>(i)] = 2.0 / ((1.0 - x * x) * derivative * derivative);
+  }
+  return rule;
+}
+
+}  // namespace
+
+const QuadratureRule& gauss_legendre_rule(int n) {
+  n = std::max(n, 1);
+  static std::mutex mutex;
+  static std::map<int, QuadratureRule> rules;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto it = rules.find(n);
+  if (it == rules.end()) {
+    it = rules.emplace(n, compute_gauss_legendre(n)).first;
+  }
+  return it->second;
+}
+
+std::vector<Extremum> extrema(const Trajectory& trajectory, int joint, int order, const AnalysisOptions& options) {
+  const std::vector<double> grid = analysis_grid(trajectory, options.samples_per_interval);
+  return locate_extrema(trajectory, joint, grid).of_order[std::clamp(order, 0, kHighestAnalysedOrder)];
+}
+
+Metrics analyze(const Trajectory& trajectory, const AnalysisOptions& options) {
+  Metrics metrics;
+  metrics.duration = trajectory.duration();
+  const double duration = metrics.duration;
+  const std::vector<double> grid = analysis_grid(trajectory, options.samples_per_interval);
+  const int pieces = std::max(options.quadrature_pieces, 1);
+  for (int joint = 0; joint < trajectory.joint_count(); ++joint) {
+    const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
+    const JointExtrema found = locate_extrema(trajectory, joint, grid);
+    JointMetrics m;
+    m.name = jt.name;
+    m.sigma = jt.sigma;
+    m.condition = jt.condition;
+    m.position = peak_of(found.of_order[0]);
+    m.velocity = peak_of(found.of_order[1]);
+    m.acceleration = peak_of(found.of_order[2]);
+    m.jerk = peak_of(found.of_order[3]);
+    m.velocity_mean = total_variation(found.of_order[0]) / duration;
+    m.acceleration_mean = total_variation(found.of_order[1]) / duration;
+    m.jerk_mean = total_variation(found.of_order[2]) / duration;
+
+    double jerk_squared = 0.0;
+    for (std::size_t i = 0; i + 1 < trajectory.knots.size(); ++i) {
+      const double a = trajectory.knots[i];
+      const double piece = (trajectory.knots[i + 1] - a) / pieces;
+      for (int p = 0; p < pieces; ++p) {
+        jerk_squared += integrate_gauss_legendre(a + p * piece, a + (p + 1) * piece, 8, [&](double t) {
+          const double jerk = trajectory.derivative(joint, 3, t);
+          return jerk * jerk;
+        });
+      }
+    }
+    m.jerk_rms = std::sqrt(jerk_squared / duration);
+    metrics.jerk_index += m.jerk_rms;
+    metrics.joints.push_back(std::move(m));
+  }
+  return metrics;
+}
+
+}  // namespace mqrbf::planner

@@ -1,0 +1,516 @@
+// Task files: YAML text in, a validated Task out. The schema is docs/task-format.md.
+
+#include "mqrbf/planner/task.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <span>
+#include <system_error>
+#include <utility>
+
+#include <yaml-cpp/yaml.h>
+
+namespace mqrbf::planner {
+namespace {
+
+using Keys = std::span<const std::string_view>;
+
+constexpr std::array<std::string_view, 9> kTaskKeys{"name",   "units",     "joints",
+                                                    "limits", "waypoints", "intervals",
+                                                    "sigma",  "boundary",  "interpolation"};
+constexpr std::array<std::string_view, 3> kDerivativeKeys{"velocity", "acceleration", "jerk"};
+constexpr std::array<std::string_view, 2> kBoundaryKeys{"start", "end"};
+constexpr std::array<std::string_view, 4> kInterpolationKeys{"kernel", "form", "delta",
+                                                             "max_condition"};
+
+struct KernelName {
+  KernelType type;
+  std::string_view short_name;
+  std::string_view long_name;
+};
+constexpr std::array<KernelName, 4> kKernelNames{{
+    {KernelType::multiquadric, "mq", "multiquadric"},
+    {KernelType::gaussian, "ga", "gaussian"},
+    {KernelType::inverse_multiquadric, "imq", "inverse_multiquadric"},
+    {KernelType::inverse_quadric, "iq", "inverse_quadric"},
+}};
+
+// Thrown by the readers below and caught only in parse_task. Validation nests deep and
+// the first problem ends it, so unwinding lets every reader simply return its value.
+struct Failure {
+  std::string message;
+};
+
+// Messages quote the user's text, which YAML lets contain line breaks; the contract is
+// one line per error.
+std::string one_line(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+std::string located(std::string_view source, const YAML::Mark& mark) {
+  std::string out(source);
+  if (!mark.is_null()) out += ":" + std::to_string(mark.line + 1);
+  return out;
+}
+
+std::string child_path(std::string_view parent, std::string_view key) {
+  std::string out(parent);
+  if (!out.empty()) out += '.';
+  out += key;
+  return out;
+}
+
+std::string index_path(std::string_view parent, std::size_t index) {
+  return std::string(parent) + "[" + std::to_string(index) + "]";
+}
+
+std::string count_of(std::size_t count, std::string_view noun) {
+  return std::to_string(count) + " " + std::string(noun) + (count == 1 ? "" : "s");
+}
+
+std::string join(Keys keys) {
+  std::string out;
+  for (const std::string_view key : keys) {
+    if (!out.empty()) out += ", ";
+    out += key;
+  }
+  return out;
+}
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j < row.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      const std::size_t substitution = diagonal + (a[i - 1] == b[j - 1] ? 0U : 1U);
+      row[j] = std::min({above + 1, row[j - 1] + 1, substitution});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// A near miss is almost always a typo; naming the intended key saves a trip to the docs.
+std::string suggestion(std::string_view key, Keys allowed) {
+  std::string_view best;
+  std::size_t best_distance = 3;  // farther than two edits is a different word
+  for (const std::string_view candidate : allowed) {
+    const std::size_t distance = edit_distance(key, candidate);
+    if (distance < best_distance) {
+      best = candidate;
+      best_distance = distance;
+    }
+  }
+  return best.empty() ? std::string() : ", did you mean '" + std::string(best) + "'?";
+}
+
+std::string describe(const YAML::Node& node) {
+  switch (node.Type()) {
+    case YAML::NodeType::Scalar:
+      return "'" + node.Scalar() + "'";
+    case YAML::NodeType::Sequence:
+      return node.size() == 0 ? "an empty list" : "a list";
+    case YAML::NodeType::Map:
+      return node.size() == 0 ? "an empty mapping" : "a mapping";
+    case YAML::NodeType::Null:
+    case YAML::NodeType::Undefined:
+      break;
+  }
+  return "nothing";
+}
+
+bool equals_ignoring_case(std::string_view a, std::string_view b) {
+  return std::equal(a.begin(), a.end(), b.begin(), b.end(), [](char x, char y) {
+    return std::tolower(static_cast<unsigned char>(x)) ==
+           std::tolower(static_cast<unsigned char>(y));
+  });
+}
+
+// YAML's spellings of the non-finite floats, which std::from_chars does not know.
+bool is_yaml_non_finite(std::string_view text) {
+  if (text.starts_with('+') || text.starts_with('-')) text.remove_prefix(1);
+  return equals_ignoring_case(text, ".inf") || equals_ignoring_case(text, ".nan");
+}
+
+std::optional<Units> parse_units(std::string_view text) {
+  if (text == "deg") return Units::deg;
+  if (text == "rad") return Units::rad;
+  return std::nullopt;
+}
+
+enum class Bound { any, positive };
+
+// A node together with what messages call it: its key path and the line of its key.
+// The key's line, not the value's: yaml-cpp marks an empty value (`start:` and nothing
+// after it) at the next token, which may be lines further down.
+struct Field {
+  YAML::Node node;
+  std::string path;
+  YAML::Mark mark;
+};
+
+class TaskReader {
+ public:
+  explicit TaskReader(std::string_view source) : source_(source) {}
+
+  Task read(const YAML::Node& root_node) const {
+    const Field root{root_node, "", root_node.Mark()};
+    expect_keys(root, kTaskKeys);
+
+    Task task;
+    task.source = std::string(source_);
+    const std::optional<Field> name = member(root, "name");
+    task.name = name ? text(*name) : std::filesystem::path(source_).stem().string();
+
+    const Field units = require(root, "units");
+    const std::optional<Units> parsed_units = parse_units(text(units));
+    if (!parsed_units) {
+      fail(units, "unknown units " + describe(units.node) + " (expected deg or rad)");
+    }
+    task.units = *parsed_units;
+
+    task.joints = read_joints(require(root, "joints"));
+    const std::size_t joints = task.joints.size();
+    task.waypoints = read_waypoints(require(root, "waypoints"), joints);
+    const auto knots = static_cast<std::size_t>(task.waypoints.rows());
+
+    if (const std::optional<Field> limits = member(root, "limits")) {
+      task.limits = read_limits(*limits, joints);
+    }
+    if (const std::optional<Field> intervals = member(root, "intervals")) {
+      task.intervals =
+          numbers(*intervals, knots - 1, "one per interval between " + count_of(knots, "waypoint"),
+                  Bound::positive);
+    }
+    const std::optional<Field> sigma = member(root, "sigma");
+    task.sigma = sigma ? read_sigma(*sigma, joints) : std::vector<double>(joints, 1.0);
+    if (const std::optional<Field> boundary = member(root, "boundary")) {
+      task.boundary = read_boundary(*boundary);
+    }
+    if (const std::optional<Field> interpolation = member(root, "interpolation")) {
+      task.interpolation = read_interpolation(*interpolation);
+    }
+    return task;
+  }
+
+ private:
+  [[noreturn]] void fail(const YAML::Mark& mark, std::string_view path,
+                         std::string_view what) const {
+    std::string message = located(source_, mark) + ": ";
+    if (!path.empty()) message += std::string(path) + ": ";
+    message += what;
+    throw Failure{one_line(message)};
+  }
+  [[noreturn]] void fail(const Field& field, std::string_view what) const {
+    fail(field.mark, field.path, what);
+  }
+
+  // Every mapping is closed: a misspelt optional key would otherwise be ignored and its
+  // default used without a word.
+  void expect_keys(const Field& map, Keys allowed) const {
+    if (!map.node.IsMap()) {
+      fail(map, "expected a mapping with keys " + join(allowed) + ", got " + describe(map.node));
+    }
+    std::vector<std::string> seen;
+    for (const auto& entry : map.node) {
+      const YAML::Node& key = entry.first;
+      if (!key.IsScalar()) fail(key.Mark(), map.path, "expected a key name, got " + describe(key));
+      const std::string& name = key.Scalar();
+      if (std::find(allowed.begin(), allowed.end(), name) == allowed.end()) {
+        fail(key.Mark(), child_path(map.path, name),
+             "unknown key" + suggestion(name, allowed) + " (allowed: " + join(allowed) + ")");
+      }
+      // yaml-cpp keeps both copies of a repeated key and lookups see only the first.
+      if (std::find(seen.begin(), seen.end(), name) != seen.end()) {
+        fail(key.Mark(), child_path(map.path, name), "duplicate key");
+      }
+      seen.push_back(name);
+    }
+  }
+
+  // Only for mappings that passed expect_keys, so every key is a scalar.
+  std::optional<Field> member(const Field& map, std::string_view key) const {
+    for (const auto& entry : map.node) {
+      if (entry.first.Scalar() == key) {
+        return Field{entry.second, child_path(map.path, key), entry.first.Mark()};
+      }
+    }
+    return std::nullopt;
+  }
+
+  Field require(const Field& map, std::string_view key) const {
+    std::optional<Field> field = member(map, key);
+    if (!field) {
+      // The root's line is that of its first key, which would only mislead.
+      fail(map.path.empty() ? YAML::Mark::null_mark() : map.mark, child_path(map.path, key),
+           "missing (required)");
+    }
+    return std::move(*field);
+  }
+
+  static Field element(const Field& list, std::size_t index) {
+    const YAML::Node node = list.node[index];
+    return Field{node, index_path(list.path, index), node.Mark()};
+  }
+
+  std::string text(const Field& field) const {
+    if (!field.node.IsScalar() || field.node.Scalar().empty()) {
+      fail(field, "expected a non-empty string, got " + describe(field.node));
+    }
+    return field.node.Scalar();
+  }
+
+  double number(const Field& field, Bound bound) const {
+    if (!field.node.IsScalar()) fail(field, "expected a number, got " + describe(field.node));
+    const std::string& text = field.node.Scalar();
+    // from_chars, unlike streams, ignores the global locale; it does not take a '+'.
+    std::string_view digits = text;
+    if (digits.starts_with('+') && !digits.substr(1).starts_with('-')) digits.remove_prefix(1);
+    double value = 0.0;
+    const char* const end = digits.data() + digits.size();
+    const auto [stop, error] = std::from_chars(digits.data(), end, value);
+    if (error == std::errc::result_out_of_range) {
+      fail(field, "number out of range, got " + describe(field.node));
+    }
+    if (error != std::errc() || stop != end) {
+      fail(field, std::string(is_yaml_non_finite(text) ? "expected a finite number, got "
+                                                       : "expected a number, got ") +
+                      describe(field.node));
+    }
+    if (!std::isfinite(value)) fail(field, "expected a finite number, got " + describe(field.node));
+    if (bound == Bound::positive && !(value > 0.0)) fail(field, "must be > 0, got " + text);
+    return value;
+  }
+
+  std::vector<double> numbers(const Field& list, std::size_t count, std::string_view per,
+                              Bound bound) const {
+    const std::string expected = count_of(count, "value") + " (" + std::string(per) + ")";
+    if (!list.node.IsSequence()) {
+      fail(list, "expected a list of " + expected + ", got " + describe(list.node));
+    }
+    if (list.node.size() != count) {
+      fail(list, "expected " + expected + ", got " + std::to_string(list.node.size()));
+    }
+    std::vector<double> values;
+    values.reserve(count);
+    for (std::size_t i = 0; i < count; ++i) values.push_back(number(element(list, i), bound));
+    return values;
+  }
+
+  std::vector<std::string> read_joints(const Field& list) const {
+    if (!list.node.IsSequence() || list.node.size() == 0) {
+      fail(list, "expected a non-empty list of joint names, got " + describe(list.node));
+    }
+    std::vector<std::string> joints;
+    for (std::size_t i = 0; i < list.node.size(); ++i) {
+      const Field joint = element(list, i);
+      std::string name = text(joint);
+      if (std::find(joints.begin(), joints.end(), name) != joints.end()) {
+        fail(joint, "duplicate joint name '" + name + "'");
+      }
+      joints.push_back(std::move(name));
+    }
+    return joints;
+  }
+
+  Eigen::MatrixXd read_waypoints(const Field& list, std::size_t joints) const {
+    if (!list.node.IsSequence()) {
+      fail(list, "expected a list of rows, one per knot, got " + describe(list.node));
+    }
+    const std::size_t knots = list.node.size();
+    if (knots < 2) fail(list, "expected at least 2 rows (knots), got " + std::to_string(knots));
+    Eigen::MatrixXd waypoints(static_cast<Eigen::Index>(knots), static_cast<Eigen::Index>(joints));
+    for (std::size_t i = 0; i < knots; ++i) {
+      const std::vector<double> row =
+          numbers(element(list, i), joints, "one per joint", Bound::any);
+      waypoints.row(static_cast<Eigen::Index>(i)) =
+          Eigen::Map<const Eigen::RowVectorXd>(row.data(), static_cast<Eigen::Index>(joints));
+    }
+    return waypoints;
+  }
+
+  Limits read_limits(const Field& map, std::size_t joints) const {
+    expect_keys(map, kDerivativeKeys);
+    const auto list = [&](std::string_view key) {
+      return numbers(require(map, key), joints, "one per joint", Bound::positive);
+    };
+    // Braced initialisation evaluates left to right, so errors come in schema order.
+    return Limits{list("velocity"), list("acceleration"), list("jerk")};
+  }
+
+  std::vector<double> read_sigma(const Field& field, std::size_t joints) const {
+    if (field.node.IsScalar()) return std::vector<double>(joints, number(field, Bound::positive));
+    return numbers(field, joints, "one per joint, or a single number", Bound::positive);
+  }
+
+  Boundary read_boundary(const Field& map) const {
+    expect_keys(map, kBoundaryKeys);
+    Boundary boundary;
+    if (const std::optional<Field> start = member(map, "start")) boundary.start = read_end(*start);
+    if (const std::optional<Field> end = member(map, "end")) boundary.end = read_end(*end);
+    return boundary;
+  }
+
+  // A listed end constrains exactly the derivatives it names; the rest are free.
+  EndConditions read_end(const Field& map) const {
+    expect_keys(map, kDerivativeKeys);
+    const auto value = [&](std::string_view key) -> std::optional<double> {
+      const std::optional<Field> field = member(map, key);
+      if (!field || field->node.IsNull()) return std::nullopt;
+      return number(*field, Bound::any);
+    };
+    return EndConditions{value("velocity"), value("acceleration"), value("jerk")};
+  }
+
+  InterpolationSettings read_interpolation(const Field& map) const {
+    expect_keys(map, kInterpolationKeys);
+    InterpolationSettings settings;
+    if (const std::optional<Field> kernel = member(map, "kernel")) {
+      const std::optional<KernelType> parsed = parse_kernel(text(*kernel));
+      if (!parsed) {
+        fail(*kernel, "unknown kernel " + describe(kernel->node) + " (expected mq, ga, imq or iq)");
+      }
+      settings.kernel = *parsed;
+    }
+    if (const std::optional<Field> form = member(map, "form")) {
+      const std::optional<Form> parsed = parse_form(text(*form));
+      if (!parsed) {
+        fail(*form, "unknown form " + describe(form->node) + " (expected paper or hermite)");
+      }
+      settings.form = *parsed;
+    }
+    if (const std::optional<Field> delta = member(map, "delta")) {
+      settings.delta = number(*delta, Bound::positive);
+      // Eq. (21) puts the third virtual centre at x_1 + 3*delta*h_1; past mid-interval
+      // it would crowd the next knot instead of the boundary.
+      if (!(3.0 * settings.delta < 0.5)) {
+        fail(*delta, "must be below 1/6, got " + delta->node.Scalar());
+      }
+    }
+    if (const std::optional<Field> max_condition = member(map, "max_condition")) {
+      settings.max_condition = number(*max_condition, Bound::any);
+      if (!(settings.max_condition > 1.0)) {
+        fail(*max_condition, "must be > 1, got " + max_condition->node.Scalar());
+      }
+    }
+    return settings;
+  }
+
+  std::string_view source_;
+};
+
+struct CloseFile {
+  void operator()(std::FILE* file) const { std::fclose(file); }
+};
+
+std::string errno_text() { return std::generic_category().message(errno); }
+
+}  // namespace
+
+const std::optional<double>& EndConditions::of_order(int k) const {
+  switch (k) {
+    case 1:
+      return velocity;
+    case 2:
+      return acceleration;
+    case 3:
+      return jerk;
+    default:
+      break;
+  }
+  static constexpr std::optional<double> kFree;
+  return kFree;
+}
+
+Result<Task> parse_task(std::string_view yaml_text, std::string_view source_name) {
+  try {
+    const YAML::Node root = YAML::Load(std::string(yaml_text));
+    return TaskReader(source_name).read(root);
+  } catch (const Failure& failure) {
+    return Error{failure.message};
+  } catch (const YAML::ParserException& error) {
+    return Error{one_line(located(source_name, error.mark) + ": invalid YAML: " + error.msg)};
+  } catch (const YAML::Exception& error) {
+    // Not expected once the document has parsed, but the API promises not to throw.
+    return Error{one_line(located(source_name, error.mark) + ": " + error.msg)};
+  }
+}
+
+Result<Task> load_task(const std::filesystem::path& path) {
+  const std::string source = path.string();
+  const std::unique_ptr<std::FILE, CloseFile> file(std::fopen(source.c_str(), "rb"));
+  if (!file) return Error{source + ": cannot open file (" + errno_text() + ")"};
+  std::string text;
+  std::array<char, 4096> buffer{};
+  std::size_t count = 0;
+  while ((count = std::fread(buffer.data(), 1, buffer.size(), file.get())) > 0) {
+    text.append(buffer.data(), count);
+  }
+  // A directory opens fine on Linux and fails only on read.
+  if (std::ferror(file.get()) != 0) {
+    return Error{source + ": cannot read file (" + errno_text() + ")"};
+  }
+  return parse_task(text, source);
+}
+
+std::string_view to_string(Units units) {
+  switch (units) {
+    case Units::deg:
+      return "deg";
+    case Units::rad:
+      return "rad";
+  }
+  return "?";
+}
+
+std::string_view to_string(Form form) {
+  switch (form) {
+    case Form::paper:
+      return "paper";
+    case Form::hermite:
+      return "hermite";
+  }
+  return "?";
+}
+
+std::string_view to_string(KernelType kernel) {
+  for (const KernelName& name : kKernelNames) {
+    if (name.type == kernel) return name.short_name;
+  }
+  return "?";
+}
+
+std::optional<Form> parse_form(std::string_view text) {
+  if (text == "paper") return Form::paper;
+  if (text == "hermite") return Form::hermite;
+  return std::nullopt;
+}
+
+std::optional<KernelType> parse_kernel(std::string_view text) {
+  for (const KernelName& name : kKernelNames) {
+    if (text == name.short_name || text == name.long_name) return name.type;
+  }
+  return std::nullopt;
+}
+
+}  // namespace mqrbf::planner

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian package mqrbf needs to build, test and run its demo.
+# Idempotent: installs only what is missing, and touches apt only then.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config        # toolchain
+  libeigen3-dev                           # linear algebra
+  libyaml-cpp-dev                         # task files
+  libcli11-dev                            # command line
+  nlohmann-json3-dev                      # JSON output
+  libgtest-dev libgmock-dev               # tests
+  libbenchmark-dev                        # benchmarks
+)
+
+missing=()
+for package in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$package")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}" >&2
+sudo=()
+if [ "$(id -u)" -ne 0 ]; then
+  sudo=(sudo)
+fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -q >&2
+"${sudo[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}" >&2

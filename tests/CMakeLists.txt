@@ -1,0 +1,22 @@
+include(GoogleTest)
+
+add_executable(mqrbf_tests
+  analysis_test.cpp
+  interpolation_test.cpp
+  kernel_test.cpp
+  paper_tables_test.cpp
+  task_test.cpp)
+target_link_libraries(mqrbf_tests PRIVATE mqrbf::planner GTest::gtest_main)
+target_compile_definitions(mqrbf_tests PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mqrbf_set_warnings(mqrbf_tests)
+gtest_discover_tests(mqrbf_tests DISCOVERY_TIMEOUT 60)
+
+# The command-line tool, run as a user runs it: exit status, stdout and stderr.
+add_executable(mqrbf_cli_tests cli_test.cpp)
+target_link_libraries(mqrbf_cli_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(mqrbf_cli_tests PRIVATE
+  MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MQRBF_TOOL="$<TARGET_FILE:mqrbf>")
+add_dependencies(mqrbf_cli_tests mqrbf)
+mqrbf_set_warnings(mqrbf_cli_tests)
+gtest_discover_tests(mqrbf_cli_tests DISCOVERY_TIMEOUT 60)

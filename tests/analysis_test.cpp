@@ -1,0 +1,113 @@
+// The analysis against brute force: located peaks agree with (and are never below) a
+// dense sampling, exact means agree with fine quadrature, and the quadrature rule is
+// exact where Gauss–Legendre must be.
+#include "mqrbf/planner/analysis.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "test_support.hpp"
+
+namespace mqrbf::planner {
+namespace {
+
+using mqrbf::testing::build;
+using mqrbf::testing::load_example;
+
+TEST(GaussLegendre, IsExactForPolynomialsUpToDegree2nMinus1) {
+  for (int n : {1, 2, 5, 8, 16}) {
+    for (int degree = 0; degree <= 2 * n - 1; ++degree) {
+      const double integral = integrate_gauss_legendre(-0.5, 2.0, n, [&](double t) { return std::pow(t, degree); });
+      const double exact = (std::pow(2.0, degree + 1) - std::pow(-0.5, degree + 1)) / (degree + 1);
+      EXPECT_NEAR(integral, exact, 1e-12 * std::max(1.0, std::abs(exact))) << "n " << n << " degree " << degree;
+    }
+  }
+}
+
+class AnalysisOnPuma : public ::testing::TestWithParam<Form> {
+ protected:
+  Trajectory trajectory() const {
+    Task task = load_example("puma560.yaml");
+    task.interpolation.form = GetParam();
+    return build(task);
+  }
+};
+
+TEST_P(AnalysisOnPuma, PeaksMatchDenseSamplingAndAreNeverExceededByIt) {
+  const Trajectory t = trajectory();
+  const Metrics metrics = analyze(t);
+  const int samples = 40000;
+  for (int j = 0; j < t.joint_count(); ++j) {
+    const Peak located[] = {metrics.joints[static_cast<std::size_t>(j)].position,
+                            metrics.joints[static_cast<std::size_t>(j)].velocity,
+                            metrics.joints[static_cast<std::size_t>(j)].acceleration,
+                            metrics.joints[static_cast<std::size_t>(j)].jerk};
+    for (int k = 0; k <= 3; ++k) {
+      double sampled = 0.0;
+      for (int i = 0; i <= samples; ++i) {
+        sampled = std::max(sampled, std::abs(t.derivative(j, k, t.duration() * i / samples)));
+      }
+      // Sampling can only under-estimate a peak; between samples at most by O(Δt²).
+      EXPECT_GE(located[k].value, sampled * (1 - 1e-12)) << "joint " << j << " order " << k;
+      EXPECT_LE(located[k].value, sampled * (1 + 1e-6)) << "joint " << j << " order " << k;
+      EXPECT_NEAR(std::abs(t.derivative(j, k, located[k].time)), located[k].value, 1e-9 * located[k].value);
+    }
+  }
+}
+
+TEST_P(AnalysisOnPuma, ExtremaAreRootsOfTheNextDerivative) {
+  const Trajectory t = trajectory();
+  for (int j = 0; j < t.joint_count(); ++j) {
+    for (int k = 0; k <= 3; ++k) {
+      const std::vector<Extremum> found = extrema(t, j, k);
+      ASSERT_GE(found.size(), 2u);
+      EXPECT_EQ(found.front().time, 0.0);
+      EXPECT_EQ(found.back().time, t.duration());
+      for (std::size_t i = 1; i + 1 < found.size(); ++i) {
+        EXPECT_LT(found[i - 1].time, found[i].time);
+        const double scale = std::max(1.0, std::abs(t.derivative(j, k + 2, found[i].time)));
+        EXPECT_NEAR(t.derivative(j, k + 1, found[i].time), 0.0, 1e-8 * scale) << "joint " << j << " order " << k;
+      }
+    }
+  }
+}
+
+TEST_P(AnalysisOnPuma, MeansAndJerkIndexAgreeWithFineQuadrature) {
+  const Trajectory t = trajectory();
+  const Metrics metrics = analyze(t);
+  const double duration = t.duration();
+  double jerk_index = 0.0;
+  for (int j = 0; j < t.joint_count(); ++j) {
+    const JointMetrics& m = metrics.joints[static_cast<std::size_t>(j)];
+    // Midpoint rule on a fine grid: an independent (slow) estimate of each integral.
+    const int cells = 200000;
+    double integral[4] = {};
+    for (int i = 0; i < cells; ++i) {
+      const double time = duration * (i + 0.5) / cells;
+      for (int k = 1; k <= 3; ++k) integral[k] += std::abs(t.derivative(j, k, time));
+      integral[0] += std::pow(t.derivative(j, 3, time), 2);
+    }
+    for (double& value : integral) value *= 1.0 / cells;  // (1/T)∫ = mean over the cells
+    EXPECT_NEAR(m.velocity_mean, integral[1], 1e-6 * integral[1]);
+    EXPECT_NEAR(m.acceleration_mean, integral[2], 1e-6 * integral[2]);
+    EXPECT_NEAR(m.jerk_mean, integral[3], 1e-5 * integral[3]);
+    EXPECT_NEAR(m.jerk_rms, std::sqrt(integral[0]), 1e-6 * std::sqrt(integral[0]));
+    jerk_index += std::sqrt(integral[0]);
+  }
+  EXPECT_NEAR(metrics.jerk_index, jerk_index, 1e-6 * jerk_index);
+}
+
+TEST_P(AnalysisOnPuma, QuadratureHasConverged) {
+  const Trajectory t = trajectory();
+  AnalysisOptions fine;
+  fine.quadrature_pieces = 64;
+  fine.samples_per_interval = 1000;
+  EXPECT_NEAR(analyze(t).jerk_index, analyze(t, fine).jerk_index, 1e-10 * analyze(t, fine).jerk_index);
+}
+
+INSTANTIATE_TEST_SUITE_P(BothForms, AnalysisOnPuma, ::testing::Values(Form::hermite, Form::paper));
+
+}  // namespace
+}  // namespace mqrbf::planner

@@ -1,0 +1,144 @@
+// The mqrbf tool as a user meets it: exit status, what goes to stdout and stderr.
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("mqrbf_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Outcome run(const std::string& arguments) const {
+    const fs::path out = dir_ / "stdout";
+    const fs::path err = dir_ / "stderr";
+    const std::string command = std::string(MQRBF_TOOL) + " " + arguments + " >" + out.string() + " 2>" + err.string();
+    const int raw = std::system(command.c_str());
+    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
+  }
+
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path path = dir_ / name;
+    std::ofstream(path) << text;
+    return path;
+  }
+
+  static std::string example(const std::string& name) { return std::string(MQRBF_SOURCE_DIR) + "/examples/" + name; }
+
+  static void expect_bad_input(const Outcome& r, const std::string& mention) {
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_NE(r.err.find(mention), std::string::npos) << r.err;
+    // One line: a single newline, at the end.
+    ASSERT_FALSE(r.err.empty());
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(Cli, AnalyzePrintsATablePerJoint) {
+  const Outcome r = run("analyze " + example("puma560.yaml"));
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  for (const char* text : {"q1", "q6", "JM =", "v_max", "peak / limit"}) {
+    EXPECT_NE(r.out.find(text), std::string::npos) << text << "\n" << r.out;
+  }
+}
+
+TEST_F(Cli, AnalyzeJsonCarriesTheContractFields) {
+  const Outcome r = run("analyze " + example("puma560.yaml") + " --form paper --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json json = nlohmann::json::parse(r.out);
+  EXPECT_EQ(json.at("units"), "deg");
+  EXPECT_NEAR(json.at("T").get<double>(), 9.0971, 1e-9);
+  EXPECT_NEAR(json.at("JM").get<double>(), 177.3, 0.5);
+  ASSERT_EQ(json.at("joints").size(), 6u);
+  for (const auto& joint : json.at("joints")) {
+    for (const char* key : {"name", "q_max", "v_max", "a_max", "j_max", "v_mean", "a_mean", "j_mean", "j_rms", "cond"}) {
+      EXPECT_TRUE(joint.contains(key)) << key;
+    }
+  }
+  EXPECT_EQ(json.at("joints")[0].at("name"), "q1");
+}
+
+TEST_F(Cli, CommandLineOverridesTheTask) {
+  const Outcome r = run("analyze " + example("single_link.yaml") + " --kernel ga --sigma 1 --intervals 2,2,2,2 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const nlohmann::json json = nlohmann::json::parse(r.out);
+  EXPECT_EQ(json.at("kernel"), "ga");
+  EXPECT_NEAR(json.at("joints")[0].at("q_max").get<double>(), 148.53, 0.025 * 148.53);  // Table 3, Ga row
+}
+
+TEST_F(Cli, HelpAndVersionExitZero) {
+  EXPECT_EQ(run("--help").status, 0);
+  EXPECT_EQ(run("analyze --help").status, 0);
+  const Outcome version = run("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_FALSE(version.out.empty());
+}
+
+TEST_F(Cli, MissingFile) { expect_bad_input(run("analyze " + (dir_ / "nope.yaml").string()), "nope.yaml"); }
+
+TEST_F(Cli, MisspeltKeyNamesFileAndKey) {
+  const fs::path task = write("typo.yaml",
+                              "units: deg\njoints: [a]\nwaypoint:\n  - [0]\n  - [1]\nintervals: [1]\n");
+  expect_bad_input(run("analyze " + task.string()), "typo.yaml");
+  expect_bad_input(run("analyze " + task.string()), "waypoint");
+}
+
+TEST_F(Cli, BadFlags) {
+  const std::string task = example("puma560.yaml");
+  expect_bad_input(run("analyze " + task + " --kernel cubic"), "--kernel");
+  expect_bad_input(run("analyze " + task + " --form spline"), "--form");
+  expect_bad_input(run("analyze " + task + " --intervals 1,2"), "--intervals");
+  expect_bad_input(run("analyze " + task + " --intervals 1,0,2"), "--intervals");
+  expect_bad_input(run("analyze " + task + " --sigma -1"), "--sigma");
+  expect_bad_input(run("analyze " + task + " --sigma 1,2"), "--sigma");
+  expect_bad_input(run("analyze " + task + " --sigma abc"), "sigma");
+  expect_bad_input(run("analyze " + task + " --no-such-flag"), "no-such-flag");
+  expect_bad_input(run(""), "");
+}
+
+TEST_F(Cli, TaskWithoutIntervalsIsBadInputForAnalyze) {
+  const fs::path task = write("open.yaml", "units: deg\njoints: [a]\nwaypoints:\n  - [0]\n  - [1]\n");
+  expect_bad_input(run("analyze " + task.string()), "intervals");
+}
+
+TEST_F(Cli, IllConditionedSystemIsRejectedWithExitOne) {
+  const Outcome r = run("analyze " + example("puma560.yaml") + " --form paper --sigma 400");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("joint q1"), std::string::npos) << r.err;
+}
+
+}  // namespace
