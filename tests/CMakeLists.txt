@@ -5,8 +5,9 @@ add_executable(mqrbf_tests
   interpolation_test.cpp
   kernel_test.cpp
   paper_tables_test.cpp
+  plan_file_test.cpp
   task_test.cpp)
-target_link_libraries(mqrbf_tests PRIVATE mqrbf::planner GTest::gtest_main)
+target_link_libraries(mqrbf_tests PRIVATE mqrbf::planner GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mqrbf_tests PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mqrbf_set_warnings(mqrbf_tests)
 gtest_discover_tests(mqrbf_tests DISCOVERY_TIMEOUT 60)

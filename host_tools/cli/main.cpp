@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   std::map<const CLI::App*, Runner> runners;
   const auto add = [&](Runner runner) { runners.emplace(app.get_subcommands({}).back(), std::move(runner)); };
   add(add_analyze_command(app));
+  add(add_plan_command(app));
 
   try {
     app.parse(argc, argv);

@@ -18,29 +18,6 @@ std::string derivative_unit(Units units, int order) {
   return unit;
 }
 
-nlohmann::json metrics_json(const Metrics& metrics, const Trajectory& trajectory) {
-  nlohmann::json joints = nlohmann::json::array();
-  for (const JointMetrics& m : metrics.joints) {
-    joints.push_back({{"name", m.name},
-                      {"sigma", m.sigma},
-                      {"q_max", m.position.value},
-                      {"v_max", m.velocity.value},
-                      {"a_max", m.acceleration.value},
-                      {"j_max", m.jerk.value},
-                      {"v_mean", m.velocity_mean},
-                      {"a_mean", m.acceleration_mean},
-                      {"j_mean", m.jerk_mean},
-                      {"j_rms", m.jerk_rms},
-                      {"cond", m.condition}});
-  }
-  return {{"units", planner::to_string(trajectory.units)},
-          {"kernel", planner::to_string(trajectory.kernel)},
-          {"form", planner::to_string(trajectory.form)},
-          {"T", metrics.duration},
-          {"JM", metrics.jerk_index},
-          {"joints", std::move(joints)}};
-}
-
 namespace {
 
 std::string format(const char* pattern, double value) {

@@ -1,8 +1,6 @@
 #pragma once
-// How analysis results are shown: a table for people, JSON for programs.
-// The JSON field names are a contract (analyze --json, and PLAN.json's "metrics").
+// How analysis results are shown to people (planner::metrics_to_json is for programs).
 
-#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 
@@ -10,8 +8,6 @@
 #include "mqrbf/planner/task.hpp"
 
 namespace mqrbf::cli {
-
-nlohmann::json metrics_json(const planner::Metrics& metrics, const planner::Trajectory& trajectory);
 
 void print_metrics_table(std::ostream& out, const planner::Task& task, const planner::Trajectory& trajectory,
                          const planner::Metrics& metrics);

@@ -1,0 +1,51 @@
+#pragma once
+// PLAN.json: a planned trajectory with everything a third party needs to re-evaluate
+// it without this code (docs/plan-format.md). Joint j's position is
+//   q_j(t) = Σ weight · φ^(order)(t − center),  φ the kernel with joint j's σ,
+// with the Hermite form's signs folded into the weights.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "mqrbf/planner/analysis.hpp"
+#include "mqrbf/planner/result.hpp"
+#include "mqrbf/planner/task.hpp"
+#include "mqrbf/planner/trajectory.hpp"
+
+namespace mqrbf::planner {
+
+// How the plan was obtained: written as the plan's "solver" object.
+struct SolverReport {
+  std::string method = "as-given";  // "as-given", "slsqp", "nsga2", …
+  std::string status;               // why it stopped
+  int iterations = 0;
+  int evaluations = 0;
+  double objective = 0.0;
+  double seconds = 0.0;
+};
+
+struct Plan {
+  std::string name;
+  Trajectory trajectory;
+  std::optional<Limits> limits;
+  Metrics metrics;
+  SolverReport solver;
+};
+
+// Builds a Plan from a task and a trajectory made for it (metrics computed here).
+Plan make_plan(const Task& task, Trajectory trajectory, SolverReport solver = {});
+
+// analyze --json and PLAN.json's "metrics": one JSON object, field names a contract.
+std::string metrics_to_json(const Metrics& metrics, const Trajectory& trajectory, int indent = 2);
+
+std::string plan_to_json(const Plan& plan);
+// Validates everything a plan must hold; the metrics are recomputed, not trusted.
+Result<Plan> parse_plan(std::string_view json_text, std::string_view source_name);
+Result<Plan> load_plan(const std::filesystem::path& path);
+
+// Writes a file whole or not at all (a temporary beside it, then rename).
+Result<bool> write_file_atomically(const std::filesystem::path& path, std::string_view contents);
+
+}  // namespace mqrbf::planner

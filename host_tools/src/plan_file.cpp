@@ -1,0 +1,272 @@
+#include "mqrbf/planner/plan_file.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <system_error>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+namespace mqrbf::planner {
+
+using json = nlohmann::ordered_json;
+
+namespace {
+
+json metrics_object(const Metrics& metrics, const Trajectory& trajectory) {
+  json joints = json::array();
+  for (const JointMetrics& m : metrics.joints) {
+    joints.push_back({{"name", m.name},
+                      {"sigma", m.sigma},
+                      {"q_max", m.position.value},
+                      {"v_max", m.velocity.value},
+                      {"a_max", m.acceleration.value},
+                      {"j_max", m.jerk.value},
+                      {"v_mean", m.velocity_mean},
+                      {"a_mean", m.acceleration_mean},
+                      {"j_mean", m.jerk_mean},
+                      {"j_rms", m.jerk_rms},
+                      {"cond", m.condition}});
+  }
+  return {{"units", to_string(trajectory.units)},
+          {"kernel", to_string(trajectory.kernel)},
+          {"form", to_string(trajectory.form)},
+          {"T", metrics.duration},
+          {"JM", metrics.jerk_index},
+          {"joints", std::move(joints)}};
+}
+
+// The first problem found ends parsing; thrown inside this file only.
+struct Invalid {
+  std::string path;
+  std::string what;
+};
+
+const json& member(const json& object, const std::string& key, const std::string& path) {
+  if (!object.is_object()) throw Invalid{path, "expected an object"};
+  const auto it = object.find(key);
+  if (it == object.end()) throw Invalid{path.empty() ? key : path + "." + key, "missing (required)"};
+  return *it;
+}
+
+std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+double number(const json& value, const std::string& path) {
+  if (!value.is_number()) throw Invalid{path, "expected a number"};
+  const double x = value.get<double>();
+  if (!std::isfinite(x)) throw Invalid{path, "must be finite"};
+  return x;
+}
+
+std::string text(const json& value, const std::string& path) {
+  if (!value.is_string()) throw Invalid{path, "expected a string"};
+  return value.get<std::string>();
+}
+
+const json& array(const json& value, const std::string& path) {
+  if (!value.is_array()) throw Invalid{path, "expected an array"};
+  return value;
+}
+
+std::vector<double> positive_list(const json& value, const std::string& path, std::size_t expected) {
+  const json& list = array(value, path);
+  if (list.size() != expected) {
+    throw Invalid{path, "expected " + std::to_string(expected) + " values, got " + std::to_string(list.size())};
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string item = path + "[" + std::to_string(i) + "]";
+    const double x = number(list[i], item);
+    if (!(x > 0.0)) throw Invalid{item, "must be positive"};
+    out.push_back(x);
+  }
+  return out;
+}
+
+Plan parse_document(const json& root) {
+  Plan plan;
+  plan.name = root.contains("name") ? text(root["name"], "name") : std::string();
+  Trajectory& trajectory = plan.trajectory;
+
+  const std::string kernel = text(member(root, "kernel", ""), "kernel");
+  const auto kernel_type = parse_kernel(kernel);
+  if (!kernel_type) throw Invalid{"kernel", "unknown kernel '" + kernel + "' (expected mq, ga, imq or iq)"};
+  trajectory.kernel = *kernel_type;
+  const std::string form = text(member(root, "form", ""), "form");
+  const auto form_type = parse_form(form);
+  if (!form_type) throw Invalid{"form", "unknown form '" + form + "' (expected paper or hermite)"};
+  trajectory.form = *form_type;
+  const std::string units = text(member(root, "units", ""), "units");
+  if (units != "deg" && units != "rad") throw Invalid{"units", "expected deg or rad, got '" + units + "'"};
+  trajectory.units = units == "deg" ? Units::deg : Units::rad;
+
+  const json& knots = array(member(root, "knots", ""), "knots");
+  if (knots.size() < 2) throw Invalid{"knots", "at least two knots are needed"};
+  for (std::size_t i = 0; i < knots.size(); ++i) {
+    const std::string path = "knots[" + std::to_string(i) + "]";
+    const double t = number(knots[i], path);
+    if (i == 0 && t != 0.0) throw Invalid{path, "the first knot must be at t = 0"};
+    if (i > 0 && !(t > trajectory.knots.back())) throw Invalid{path, "knots must increase"};
+    trajectory.knots.push_back(t);
+  }
+  const double duration = number(member(root, "T", ""), "T");
+  if (std::abs(duration - trajectory.knots.back()) > 1e-9 * std::max(1.0, duration)) {
+    throw Invalid{"T", "does not equal the last knot"};
+  }
+
+  const json& joints = array(member(root, "joints", ""), "joints");
+  if (joints.empty()) throw Invalid{"joints", "at least one joint is needed"};
+  for (std::size_t j = 0; j < joints.size(); ++j) {
+    const std::string path = "joints[" + std::to_string(j) + "]";
+    JointTrajectory joint;
+    joint.name = text(member(joints[j], "name", path), join(path, "name"));
+    joint.sigma = number(member(joints[j], "sigma", path), join(path, "sigma"));
+    if (!(joint.sigma > 0.0)) throw Invalid{join(path, "sigma"), "must be positive"};
+    const std::string basis_path = join(path, "basis");
+    const json& basis = array(member(joints[j], "basis", path), basis_path);
+    if (basis.empty()) throw Invalid{basis_path, "at least one basis term is needed"};
+    for (std::size_t b = 0; b < basis.size(); ++b) {
+      const std::string term_path = basis_path + "[" + std::to_string(b) + "]";
+      const double order = number(member(basis[b], "order", term_path), join(term_path, "order"));
+      if (order != std::floor(order) || order < 0 || order > kMaxBasisOrder) {
+        throw Invalid{join(term_path, "order"), "must be an integer 0 … " + std::to_string(kMaxBasisOrder)};
+      }
+      joint.basis.push_back({number(member(basis[b], "center", term_path), join(term_path, "center")),
+                             number(member(basis[b], "weight", term_path), join(term_path, "weight")),
+                             static_cast<std::uint8_t>(order)});
+    }
+    trajectory.joints.push_back(std::move(joint));
+  }
+  if (root.contains("metrics") && root["metrics"].is_object() && root["metrics"].contains("joints")) {
+    // The condition estimate cannot be recomputed from the basis alone; keep it.
+    const json& reported = root["metrics"]["joints"];
+    for (std::size_t j = 0; j < trajectory.joints.size() && reported.is_array() && j < reported.size(); ++j) {
+      if (reported[j].is_object() && reported[j].contains("cond") && reported[j]["cond"].is_number()) {
+        trajectory.joints[j].condition = reported[j]["cond"].get<double>();
+      }
+    }
+  }
+
+  if (root.contains("limits")) {
+    const json& limits = root["limits"];
+    const std::size_t n = trajectory.joints.size();
+    plan.limits = Limits{positive_list(member(limits, "velocity", "limits"), "limits.velocity", n),
+                         positive_list(member(limits, "acceleration", "limits"), "limits.acceleration", n),
+                         positive_list(member(limits, "jerk", "limits"), "limits.jerk", n)};
+  }
+  if (root.contains("solver") && root["solver"].is_object()) {
+    const json& solver = root["solver"];
+    plan.solver.method = solver.value("method", std::string("unknown"));
+    plan.solver.status = solver.value("status", std::string());
+    plan.solver.iterations = solver.value("iterations", 0);
+    plan.solver.evaluations = solver.value("evaluations", 0);
+    plan.solver.objective = solver.value("objective", 0.0);
+    plan.solver.seconds = solver.value("seconds", 0.0);
+  }
+  plan.metrics = analyze(trajectory);
+  return plan;
+}
+
+}  // namespace
+
+Plan make_plan(const Task& task, Trajectory trajectory, SolverReport solver) {
+  Plan plan;
+  plan.name = task.name;
+  plan.limits = task.limits;
+  plan.metrics = analyze(trajectory);
+  plan.trajectory = std::move(trajectory);
+  plan.solver = std::move(solver);
+  return plan;
+}
+
+std::string metrics_to_json(const Metrics& metrics, const Trajectory& trajectory, int indent) {
+  return metrics_object(metrics, trajectory).dump(indent);
+}
+
+std::string plan_to_json(const Plan& plan) {
+  const Trajectory& trajectory = plan.trajectory;
+  json joints = json::array();
+  for (const JointTrajectory& joint : trajectory.joints) {
+    json basis = json::array();
+    for (const BasisTerm<double>& term : joint.basis) {
+      basis.push_back({{"center", term.center}, {"order", term.order}, {"weight", term.weight}});
+    }
+    joints.push_back({{"name", joint.name}, {"sigma", joint.sigma}, {"basis", std::move(basis)}});
+  }
+  json root = {{"name", plan.name},
+               {"form", to_string(trajectory.form)},
+               {"kernel", to_string(trajectory.kernel)},
+               {"units", to_string(trajectory.units)},
+               {"T", trajectory.duration()},
+               {"knots", trajectory.knots},
+               {"joints", std::move(joints)},
+               {"metrics", metrics_object(plan.metrics, trajectory)},
+               {"solver",
+                {{"method", plan.solver.method},
+                 {"status", plan.solver.status},
+                 {"iterations", plan.solver.iterations},
+                 {"evaluations", plan.solver.evaluations},
+                 {"objective", plan.solver.objective},
+                 {"seconds", plan.solver.seconds}}}};
+  if (plan.limits) {
+    root["limits"] = {{"velocity", plan.limits->velocity},
+                      {"acceleration", plan.limits->acceleration},
+                      {"jerk", plan.limits->jerk}};
+  }
+  return root.dump(2) + "\n";
+}
+
+Result<Plan> parse_plan(std::string_view json_text, std::string_view source_name) {
+  const std::string source(source_name);
+  json root;
+  try {
+    root = json::parse(json_text);
+  } catch (const json::parse_error& error) {
+    return Error{source + ": invalid JSON: " + error.what()};
+  }
+  if (!root.is_object()) {
+    return Error{source + ": expected a JSON object at the top level"};
+  }
+  try {
+    return parse_document(root);
+  } catch (const Invalid& invalid) {
+    return Error{source + ": " + invalid.path + ": " + invalid.what};
+  } catch (const json::exception& error) {
+    return Error{source + ": " + error.what()};
+  }
+}
+
+Result<Plan> load_plan(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    return Error{path.string() + ": cannot open file (" + std::generic_category().message(errno) + ")"};
+  }
+  std::ostringstream buffer;
+  buffer << in.rdbuf();
+  return parse_plan(buffer.str(), path.string());
+}
+
+Result<bool> write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
+  const std::filesystem::path temporary = path.string() + ".tmp" + std::to_string(::getpid());
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out.write(contents.data(), static_cast<std::streamsize>(contents.size()));
+    out.flush();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(temporary, ignored);
+      return Error{path.string() + ": cannot write file (" + std::generic_category().message(errno) + ")"};
+    }
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) {
+    std::filesystem::remove(temporary, error);
+    return Error{path.string() + ": cannot write file (" + error.message() + ")"};
+  }
+  return true;
+}
+
+}  // namespace mqrbf::planner

@@ -1,0 +1,98 @@
+// PLAN.json round trip, and a third party's reading of it: the contract says the
+// position is Σ weight · φ^(order)(t − center); evaluate exactly that from the parsed JSON.
+#include "mqrbf/planner/plan_file.hpp"
+
+#include <cmath>
+#include <functional>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+namespace mqrbf::planner {
+namespace {
+
+using mqrbf::testing::build;
+using mqrbf::testing::load_example;
+
+Plan puma_plan(Form form) {
+  Task task = load_example("puma560.yaml");
+  task.interpolation.form = form;
+  return make_plan(task, build(task));
+}
+
+TEST(PlanFile, RoundTripKeepsTheTrajectoryBitForBit) {
+  for (Form form : {Form::hermite, Form::paper}) {
+    const Plan plan = puma_plan(form);
+    const Result<Plan> parsed = parse_plan(plan_to_json(plan), "puma.plan.json");
+    ASSERT_TRUE(parsed.ok()) << parsed.error().message;
+    ASSERT_EQ(parsed->trajectory.joint_count(), 6);
+    EXPECT_EQ(parsed->trajectory.form, form);
+    ASSERT_TRUE(parsed->limits.has_value());
+    EXPECT_EQ(parsed->limits->jerk, plan.limits->jerk);
+    for (double t : {0.0, 1.234, 4.5, 9.0971}) {
+      for (int j = 0; j < 6; ++j) {
+        for (int k = 0; k <= 3; ++k) {
+          EXPECT_EQ(parsed->trajectory.derivative(j, k, t), plan.trajectory.derivative(j, k, t));
+        }
+      }
+    }
+    EXPECT_NEAR(parsed->metrics.jerk_index, plan.metrics.jerk_index, 1e-12);
+  }
+}
+
+// A reader that knows only the documented formula and the MQ kernel.
+TEST(PlanFile, ThirdPartyEvaluationFromTheDocumentedFormula) {
+  const Plan plan = puma_plan(Form::hermite);
+  const nlohmann::json json = nlohmann::json::parse(plan_to_json(plan));
+  const auto mq_derivative = [](int order, double r, double sigma) {
+    const double u = r * r + sigma * sigma;
+    switch (order) {
+      case 0: return std::sqrt(u);
+      case 1: return r / std::sqrt(u);
+      case 2: return sigma * sigma / std::pow(u, 1.5);
+      case 3: return -3 * sigma * sigma * r / std::pow(u, 2.5);
+    }
+    return std::nan("");
+  };
+  const double t = 2.5;
+  for (std::size_t j = 0; j < 6; ++j) {
+    const auto& joint = json["joints"][j];
+    double q = 0;
+    for (const auto& term : joint["basis"]) {
+      q += term["weight"].get<double>() *
+           mq_derivative(term["order"].get<int>(), t - term["center"].get<double>(), joint["sigma"].get<double>());
+    }
+    EXPECT_NEAR(q, plan.trajectory.derivative(static_cast<int>(j), 0, t), 1e-9);
+  }
+  EXPECT_EQ(json["knots"].size(), 4u);
+  EXPECT_NEAR(json["metrics"]["JM"].get<double>(), plan.metrics.jerk_index, 1e-12);
+}
+
+TEST(PlanFile, RejectsBadPlansNamingTheField) {
+  const std::string good = plan_to_json(puma_plan(Form::hermite));
+  const auto mutated = [&](const std::function<void(nlohmann::json&)>& change) {
+    nlohmann::json json = nlohmann::json::parse(good);
+    change(json);
+    return parse_plan(json.dump(), "p.json");
+  };
+  const auto expect_error = [](const Result<Plan>& result, const std::string& mention) {
+    ASSERT_FALSE(result.ok());
+    EXPECT_EQ(result.error().message.rfind("p.json: ", 0), 0u) << result.error().message;
+    EXPECT_NE(result.error().message.find(mention), std::string::npos) << result.error().message;
+  };
+  expect_error(parse_plan("{not json", "p.json"), "invalid JSON");
+  expect_error(mutated([](auto& j) { j.erase("kernel"); }), "kernel: missing");
+  expect_error(mutated([](auto& j) { j["kernel"] = "spline"; }), "kernel");
+  expect_error(mutated([](auto& j) { j["units"] = "grad"; }), "units");
+  expect_error(mutated([](auto& j) { j["knots"][2] = 1.0; }), "knots[2]");
+  expect_error(mutated([](auto& j) { j["T"] = 3.0; }), "T");
+  expect_error(mutated([](auto& j) { j["joints"][1]["sigma"] = -1.0; }), "joints[1].sigma");
+  expect_error(mutated([](auto& j) { j["joints"][0]["basis"][5]["order"] = 4; }), "joints[0].basis[5].order");
+  expect_error(mutated([](auto& j) { j["joints"][0]["basis"][1]["weight"] = "x"; }), "joints[0].basis[1].weight");
+  expect_error(mutated([](auto& j) { j["limits"]["jerk"].erase(0); }), "limits.jerk");
+}
+
+}  // namespace
+}  // namespace mqrbf::planner
