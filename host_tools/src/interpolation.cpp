@@ -1,9 +1,11 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
 
 #include <Eigen/LU>
 
+#include "kernel_sigma.hpp"
 #include "mqrbf/planner/trajectory.hpp"
 
 namespace mqrbf::planner {
@@ -27,26 +29,38 @@ struct Column {
   double sign;
 };
 
+// Where a point or centre sits as a function of the intervals: knot x_knot plus
+// step·h_interval (the paper's virtual centres). Its derivative in h_l is
+// [l < knot] + step·[l == interval].
+struct Location {
+  double x = 0.0;
+  int knot = 0;
+  double step = 0.0;
+  int interval = 0;
+
+  double derivative(int l) const { return (l < knot ? 1.0 : 0.0) + (l == interval ? step : 0.0); }
+};
+
 // Many entries share a (point, centre) pair and differ only in derivative order, so
 // the kernel is evaluated once per distinct pair, for every order at once.
 struct System {
   std::vector<Condition> conditions;
   std::vector<Column> columns;
-  std::vector<double> points;
-  std::vector<double> centres;
+  std::vector<Location> points;
+  std::vector<Location> centres;
 
-  static int index_of(std::vector<double>& list, double x) {
+  static int index_of(std::vector<Location>& list, const Location& location) {
     for (std::size_t i = 0; i < list.size(); ++i) {
-      if (list[i] == x) return static_cast<int>(i);
+      if (list[i].x == location.x) return static_cast<int>(i);
     }
-    list.push_back(x);
+    list.push_back(location);
     return static_cast<int>(list.size() - 1);
   }
-  void add_condition(double x, int order, int waypoint_row, double value) {
-    conditions.push_back({x, index_of(points, x), order, waypoint_row, value});
+  void add_condition(const Location& at, int order, int waypoint_row, double value) {
+    conditions.push_back({at.x, index_of(points, at), order, waypoint_row, value});
   }
-  void add_column(double center, int order, double sign) {
-    columns.push_back({center, index_of(centres, center), order, sign});
+  void add_column(const Location& at, int order, double sign) {
+    columns.push_back({at.x, index_of(centres, at), order, sign});
   }
 };
 
@@ -55,18 +69,18 @@ System assemble(const std::vector<double>& knots, const Boundary& boundary, cons
   System system;
   const std::size_t m = knots.size();
   for (std::size_t i = 0; i < m; ++i) {
-    system.add_condition(knots[i], 0, static_cast<int>(i), 0.0);
-    system.add_column(knots[i], 0, 1.0);
+    const Location knot{knots[i], static_cast<int>(i), 0.0, 0};
+    system.add_condition(knot, 0, static_cast<int>(i), 0.0);
+    system.add_column(knot, 0, 1.0);
   }
-  const double first_interval = knots[1] - knots[0];
-  const double last_interval = knots[m - 1] - knots[m - 2];
   struct End {
     const EndConditions* conditions;
-    double x;
-    double inward_step;  // paper form: δh towards the interior
+    int knot;
+    double inward_step;  // paper form: δ, in units of the end interval, towards the interior
+    int interval;
   };
-  const End ends[] = {{&boundary.start, knots.front(), settings.delta * first_interval},
-                      {&boundary.end, knots.back(), -settings.delta * last_interval}};
+  const int last = static_cast<int>(m) - 1;
+  const End ends[] = {{&boundary.start, 0, settings.delta, 0}, {&boundary.end, last, -settings.delta, last - 1}};
   for (const End& end : ends) {
     int virtual_index = 0;
     for (int k = 1; k <= 3; ++k) {
@@ -74,16 +88,20 @@ System assemble(const std::vector<double>& knots, const Boundary& boundary, cons
       if (!value) {
         continue;
       }
-      system.add_condition(end.x, k, -1, *value);
+      const double x = knots[static_cast<std::size_t>(end.knot)];
+      const Location at_end{x, end.knot, 0.0, 0};
+      system.add_condition(at_end, k, -1, *value);
       if (settings.form == Form::hermite) {
         // The Hermite–Birkhoff basis function of the functional "k-th derivative at
         // x_e" is ∂^k/∂y^k φ(t − y) at y = x_e, i.e. (−1)^k φ^(k)(t − x_e); this
         // makes the matrix symmetric.
-        system.add_column(end.x, k, (k % 2 == 0) ? 1.0 : -1.0);
+        system.add_column(at_end, k, (k % 2 == 0) ? 1.0 : -1.0);
       } else {
         // Eq. (21): virtual centres at x_1 + δh_1, x_1 + 2δh_1, … (x_m − … at the end).
         ++virtual_index;
-        system.add_column(end.x + virtual_index * end.inward_step, 0, 1.0);
+        const double step = virtual_index * end.inward_step;
+        const double h = knots[static_cast<std::size_t>(end.interval) + 1] - knots[static_cast<std::size_t>(end.interval)];
+        system.add_column({x + step * h, end.knot, step, end.interval}, 0, 1.0);
       }
     }
   }
@@ -96,25 +114,73 @@ std::string format_number(double value) {
   return buffer;
 }
 
+// ∂w/∂p = −A⁻¹·(∂A/∂p)·w for p = h_1 … h_{m−1}, σ: the values being interpolated do
+// not depend on the parameters, only the matrix does.
+template <typename Lu, typename Vector>
+void differentiate_weights(const System& system, const KernelShape<double>& shape, const Lu& lu, const Vector& w,
+                           const std::vector<double>& table, JointSensitivity& sensitivity) {
+  constexpr int kOrders = 2 * kMaxBasisOrder + 2;
+  const auto n = static_cast<Eigen::Index>(system.columns.size());
+  const int intervals = [&] {
+    int highest = 0;
+    for (const Location& point : system.points) highest = std::max(highest, point.knot);
+    return highest;
+  }();
+  const std::size_t centre_count = system.centres.size();
+  const double sigma = std::sqrt(shape.sigma_sq);
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(n, intervals + 1);
+  double by_sigma[2 * kMaxBasisOrder + 1];
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Condition& row = system.conditions[static_cast<std::size_t>(i)];
+    const Location& point = system.points[static_cast<std::size_t>(row.point)];
+    for (Eigen::Index c = 0; c < n; ++c) {
+      const Column& column = system.columns[static_cast<std::size_t>(c)];
+      const Location& centre = system.centres[static_cast<std::size_t>(column.centre)];
+      const int order = row.order + column.order;
+      const auto pair = static_cast<std::size_t>(row.point) * centre_count + static_cast<std::size_t>(column.centre);
+      const double slope = column.sign * table[pair * kOrders + static_cast<std::size_t>(order + 1)];
+      const double wc = w(c);
+      for (int l = 0; l < intervals; ++l) {
+        rhs(i, l) -= slope * (point.derivative(l) - centre.derivative(l)) * wc;
+      }
+      kernel_sigma_derivatives(shape.type, point.x - centre.x, sigma, order + 1, by_sigma);
+      rhs(i, intervals) -= column.sign * by_sigma[order] * wc;
+    }
+  }
+  const Eigen::MatrixXd dw = lu.solve(rhs);
+  sensitivity.weight.resize(n, intervals + 1);
+  sensitivity.center.resize(n, intervals);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    const Column& column = system.columns[static_cast<std::size_t>(c)];
+    sensitivity.weight.row(c) = column.sign * dw.row(c);
+    for (int l = 0; l < intervals; ++l) {
+      sensitivity.center(c, l) = system.centres[static_cast<std::size_t>(column.centre)].derivative(l);
+    }
+  }
+}
+
 // Systems up to this size are solved in storage on the stack: the optimiser builds
 // trajectories thousands of times, and heap traffic was a third of the cost.
 constexpr int kInlineSystemSize = 16;
 
 template <int Capacity>
 Result<JointTrajectory> solve_joint(const System& system, const Eigen::MatrixXd& waypoints, int joint,
-                                    double sigma, const InterpolationProblem& problem) {
+                                    double sigma, const InterpolationProblem& problem,
+                                    JointSensitivity* sensitivity) {
   using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, Capacity, Capacity>;
   using Vector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, Capacity, 1>;
   const std::string& name = problem.joint_names[static_cast<std::size_t>(joint)];
   const Eigen::Index n = static_cast<Eigen::Index>(system.columns.size());
   const KernelShape<double> shape = make_kernel_shape(problem.settings.kernel, sigma);
-  constexpr int kOrders = 2 * kMaxBasisOrder + 1;  // a derivative row times a derivative column
+  // A derivative row times a derivative column, plus one for the sensitivities.
+  constexpr int kOrders = 2 * kMaxBasisOrder + 2;
   const std::size_t centre_count = system.centres.size();
   thread_local std::vector<double> table;
   table.resize(system.points.size() * centre_count * kOrders);
   for (std::size_t p = 0; p < system.points.size(); ++p) {
     for (std::size_t c = 0; c < centre_count; ++c) {
-      kernel_derivatives(shape, system.points[p] - system.centres[c], kOrders, &table[(p * centre_count + c) * kOrders]);
+      kernel_derivatives(shape, system.points[p].x - system.centres[c].x, kOrders,
+                         &table[(p * centre_count + c) * kOrders]);
     }
   }
   Matrix a(n, n);
@@ -151,6 +217,10 @@ Result<JointTrajectory> solve_joint(const System& system, const Eigen::MatrixXd&
   const Vector w = lu.solve(y);
   if (!w.allFinite()) {
     return Error{"joint " + name + ": interpolation weights are not finite (" + describe() + ")"};
+  }
+
+  if (sensitivity != nullptr) {
+    differentiate_weights(system, shape, lu, w, table, *sensitivity);
   }
 
   JointTrajectory result;
@@ -194,7 +264,32 @@ State Trajectory::at_time(double t) const {
   return state;
 }
 
-Result<Trajectory> interpolate(const InterpolationProblem& problem) {
+void parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                        double t, double* out) {
+  const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
+  const KernelShape<double> shape = jt.shape(trajectory.kernel);
+  const auto parameters = sensitivity.weight.cols();
+  const auto intervals = parameters - 1;
+  for (Eigen::Index p = 0; p < parameters; ++p) out[p] = 0.0;
+  double d[kMaxKernelDerivative + 1];
+  double by_sigma[kMaxKernelDerivative + 1];
+  for (std::size_t c = 0; c < jt.basis.size(); ++c) {
+    const BasisTerm<double>& term = jt.basis[c];
+    const int k = term.order + order;
+    const double r = t - term.center;
+    kernel_derivatives(shape, r, k + 2, d);
+    kernel_sigma_derivatives(trajectory.kernel, r, jt.sigma, k + 1, by_sigma);
+    const auto row = static_cast<Eigen::Index>(c);
+    for (Eigen::Index l = 0; l < intervals; ++l) {
+      out[l] += sensitivity.weight(row, l) * d[k] - term.weight * d[k + 1] * sensitivity.center(row, l);
+    }
+    out[intervals] += sensitivity.weight(row, intervals) * d[k] + term.weight * by_sigma[k];
+  }
+}
+
+Result<Trajectory> interpolate(const InterpolationProblem& problem) { return interpolate(problem, nullptr); }
+
+Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<JointSensitivity>* sensitivities) {
   const Eigen::MatrixXd& waypoints = *problem.waypoints;
   const auto m = static_cast<std::size_t>(waypoints.rows());
   const auto n = static_cast<std::size_t>(waypoints.cols());
@@ -224,10 +319,15 @@ Result<Trajectory> interpolate(const InterpolationProblem& problem) {
       return Error{"joint " + problem.joint_names[j] + ": sigma " + format_number(sigma) + " must be positive"};
     }
     const int joint_index = static_cast<int>(j);
+    JointSensitivity* sensitivity = nullptr;
+    if (sensitivities != nullptr) {
+      sensitivities->resize(n);
+      sensitivity = &(*sensitivities)[j];
+    }
     Result<JointTrajectory> joint =
         system.columns.size() <= kInlineSystemSize
-            ? solve_joint<kInlineSystemSize>(system, waypoints, joint_index, sigma, problem)
-            : solve_joint<Eigen::Dynamic>(system, waypoints, joint_index, sigma, problem);
+            ? solve_joint<kInlineSystemSize>(system, waypoints, joint_index, sigma, problem, sensitivity)
+            : solve_joint<Eigen::Dynamic>(system, waypoints, joint_index, sigma, problem, sensitivity);
     if (!joint) {
       return joint.error();
     }

@@ -59,10 +59,25 @@ struct InterpolationProblem {
   Units units = Units::deg;
 };
 
+// How one joint's basis moves with the parameters p = (h_1 … h_{m−1}, σ_joint):
+// weight(c, p) = ∂weight_c/∂p, center(c, l) = ∂center_c/∂h_l.
+struct JointSensitivity {
+  Eigen::MatrixXd weight;
+  Eigen::MatrixXd center;
+};
+
 // Solves the interpolation system of every joint. Fails, naming the joint and what
 // to change, when a system is singular or its condition estimate exceeds
 // settings.max_condition.
 Result<Trajectory> interpolate(const InterpolationProblem& problem);
+// The same, also differentiating every joint's basis through the linear solve
+// (∂w = −A⁻¹·∂A·w) for the optimiser's analytic gradients.
+Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<JointSensitivity>* sensitivities);
+
+// ∂q^(order)(t)/∂p of one joint at a fixed time t, p = (h_1 … h_{m−1}, σ_joint):
+// out must hold m entries. order 0 … 3.
+void parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                        double t, double* out);
 
 // The task's own parameters; fails if the task gives no intervals.
 Result<Trajectory> interpolate(const Task& task);
