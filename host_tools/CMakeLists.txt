@@ -2,13 +2,14 @@
 add_library(mqrbf_planner
   src/analysis.cpp
   src/interpolation.cpp
+  src/optimize.cpp
   src/plan_file.cpp
   src/task.cpp)
 add_library(mqrbf::planner ALIAS mqrbf_planner)
 target_include_directories(mqrbf_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(mqrbf_planner PUBLIC mqrbf::firmware Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+target_link_libraries(mqrbf_planner PUBLIC mqrbf::firmware Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt)
 mqrbf_set_warnings(mqrbf_planner)
 
 # The command-line tool, build/bin/mqrbf.

@@ -11,6 +11,8 @@ packages=(
   nlohmann-json3-dev                      # JSON output
   libgtest-dev libgmock-dev               # tests
   libbenchmark-dev                        # benchmarks
+  libnlopt-cxx-dev                        # SLSQP
+  libpagmo-dev                            # NSGA-II
 )
 
 missing=()

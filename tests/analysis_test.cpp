@@ -60,8 +60,9 @@ TEST_P(AnalysisOnPuma, PeaksMatchDenseSamplingAndAreNeverExceededByIt) {
 TEST_P(AnalysisOnPuma, ExtremaAreRootsOfTheNextDerivative) {
   const Trajectory t = trajectory();
   for (int j = 0; j < t.joint_count(); ++j) {
+    const JointExtrema all = joint_extrema(t, j);
     for (int k = 0; k <= 3; ++k) {
-      const std::vector<Extremum> found = extrema(t, j, k);
+      const std::vector<Extremum>& found = all.of_order[k];
       ASSERT_GE(found.size(), 2u);
       EXPECT_EQ(found.front().time, 0.0);
       EXPECT_EQ(found.back().time, t.duration());

@@ -1,8 +1,11 @@
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
+#include <vector>
 
 #include "commands.hpp"
+#include "mqrbf/planner/optimize.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/trajectory.hpp"
 #include "task_options.hpp"
@@ -14,28 +17,76 @@ struct PlanOptions {
   std::string task_path;
   TaskOverrides overrides;
   bool as_given = false;
+  std::optional<double> total_time;
+  std::vector<double> weights;
+  bool min_time = false;
+  int max_evaluations = planner::OptimizeOptions{}.max_evaluations;
   std::string output;
+  bool quiet = false;
 };
+
+// Command-line modes override the task's objective; at most one may be given.
+std::optional<std::string> choose_objective(const PlanOptions& options, planner::Objective& objective) {
+  const int modes = (options.total_time ? 1 : 0) + (options.weights.empty() ? 0 : 1) + (options.min_time ? 1 : 0) +
+                    (options.as_given ? 1 : 0);
+  if (modes > 1) return "--as-given, --total-time, --weights and --min-time exclude one another";
+  if (options.total_time) {
+    if (!(*options.total_time > 0.0)) return "--total-time: must be positive";
+    objective = {planner::Objective::Mode::total_time, 0.0, 1.0, *options.total_time};
+  } else if (!options.weights.empty()) {
+    if (options.weights.size() != 2 || options.weights[0] < 0.0 || options.weights[1] < 0.0 ||
+        options.weights[0] + options.weights[1] == 0.0) {
+      return "--weights: expected K_T,K_J, two non-negative numbers not both zero";
+    }
+    objective = {planner::Objective::Mode::weighted, options.weights[0], options.weights[1], 0.0};
+  } else if (options.min_time) {
+    objective = {planner::Objective::Mode::min_time, 1.0, 0.0, 0.0};
+  }
+  return std::nullopt;
+}
 
 int run(const PlanOptions& options) {
   planner::Result<planner::Task> task = load_task_with_overrides(options.task_path, options.overrides);
   if (!task) {
     return report_error(task.error().message, kExitBadInput);
   }
-  if (!options.as_given) {
-    return report_error("plan: choose a mode (--as-given)", kExitBadInput);
+  planner::Objective objective = task->objective;
+  if (const auto problem = choose_objective(options, objective)) {
+    return report_error(*problem, kExitBadInput);
   }
-  if (task->intervals.empty()) {
-    return report_error(task->source + ": intervals: missing; --as-given needs h_1 … h_" +
-                            std::to_string(task->knot_count() - 1) + " in the task or with --intervals",
-                        kExitBadInput);
+
+  std::optional<planner::Plan> plan;
+  if (options.as_given) {
+    if (task->intervals.empty()) {
+      return report_error(task->source + ": intervals: missing; --as-given needs h_1 … h_" +
+                              std::to_string(task->knot_count() - 1) + " in the task or with --intervals",
+                          kExitBadInput);
+    }
+    planner::Result<planner::Trajectory> trajectory = planner::interpolate(*task);
+    if (!trajectory) {
+      return report_error(task->source + ": " + trajectory.error().message, kExitRejected);
+    }
+    plan = planner::make_plan(*task, std::move(trajectory).value());
+  } else {
+    if (!task->limits) {
+      return report_error(task->source + ": limits: missing; planning needs velocity, acceleration and jerk limits",
+                          kExitBadInput);
+    }
+    planner::OptimizeOptions optimize_options;
+    optimize_options.max_evaluations = options.max_evaluations;
+    planner::Result<planner::Optimized> optimized = planner::optimize(*task, objective, optimize_options);
+    if (!optimized) {
+      return report_error(task->source + ": " + optimized.error().message, kExitRejected);
+    }
+    plan = planner::make_plan(*task, std::move(optimized->trajectory), optimized->report);
+    if (!options.quiet) {
+      const planner::SolverReport& r = plan->solver;
+      std::cerr << "mqrbf: " << r.method << ": " << r.status << "; " << r.evaluations << " evaluations, "
+                << r.seconds * 1e3 << " ms; T = " << plan->metrics.duration << " s, JM = " << plan->metrics.jerk_index
+                << "\n";
+    }
   }
-  planner::Result<planner::Trajectory> trajectory = planner::interpolate(*task);
-  if (!trajectory) {
-    return report_error(task->source + ": " + trajectory.error().message, kExitRejected);
-  }
-  const planner::Plan plan = planner::make_plan(*task, std::move(trajectory).value());
-  const std::string text = planner::plan_to_json(plan);
+  const std::string text = planner::plan_to_json(*plan);
   if (options.output.empty() || options.output == "-") {
     std::cout << text;
     return kExitOk;
@@ -50,12 +101,25 @@ int run(const PlanOptions& options) {
 
 Runner add_plan_command(CLI::App& app) {
   auto options = std::make_shared<PlanOptions>();
-  CLI::App* command = app.add_subcommand("plan", "Plan a trajectory for a task and write PLAN.json");
-  command->footer("Example:\n  mqrbf plan examples/puma560.yaml --as-given -o puma.plan.json");
+  CLI::App* command = app.add_subcommand(
+      "plan", "Optimise the intervals and shape parameters of a task under its limits, and write PLAN.json");
+  command->footer(
+      "The mode comes from the task's objective: (default: minimum time) unless a flag chooses one.\n"
+      "Examples:\n"
+      "  mqrbf plan examples/puma560.yaml --total-time 9.0971 -o puma.plan.json\n"
+      "  mqrbf plan examples/puma560.yaml --min-time\n"
+      "  mqrbf plan examples/puma560.yaml --weights 1,0.05\n"
+      "  mqrbf plan examples/puma560.yaml --as-given   # the task's own intervals and sigma");
   command->add_option("task", options->task_path, "Task file (YAML)")->required();
   add_task_override_options(*command, options->overrides);
+  command->add_option("--total-time", options->total_time, "Minimise JM with the total time T fixed (seconds)");
+  command->add_option("--weights", options->weights, "Minimise K_T*T + K_J*JM, given as K_T,K_J")->delimiter(',');
+  command->add_flag("--min-time", options->min_time, "The shortest T that meets every limit");
   command->add_flag("--as-given", options->as_given, "Use the task's intervals and sigma as they are (no optimisation)");
+  command->add_option("--max-evaluations", options->max_evaluations, "SLSQP evaluation budget")
+      ->check(CLI::PositiveNumber);
   command->add_option("-o,--output", options->output, "Output PLAN.json (default: stdout)");
+  command->add_flag("-q,--quiet", options->quiet, "No solver summary on stderr");
   return [options] { return run(*options); };
 }
 

@@ -9,8 +9,6 @@
 namespace mqrbf::planner {
 namespace {
 
-constexpr int kHighestAnalysedOrder = 3;  // jerk
-
 // The grid on which sign changes are bracketed: knots included, so that a root at a
 // knot is never straddled by two cells in an unlucky way.
 std::vector<double> analysis_grid(const Trajectory& trajectory, int samples_per_interval) {
@@ -65,11 +63,6 @@ std::vector<double> sign_changes(const Trajectory& trajectory, int joint, int or
   }
   return roots;
 }
-
-struct JointExtrema {
-  // extrema[k]: local extrema of q^(k), k = 0 … 3, end points included.
-  std::vector<Extremum> of_order[kHighestAnalysedOrder + 1];
-};
 
 JointExtrema locate_extrema(const Trajectory& trajectory, int joint, const std::vector<double>& grid) {
   // q^(1) … q^(4) on the grid, one evaluation per grid point.
@@ -164,9 +157,8 @@ const QuadratureRule& gauss_legendre_rule(int n) {
   return it->second;
 }
 
-std::vector<Extremum> extrema(const Trajectory& trajectory, int joint, int order, const AnalysisOptions& options) {
-  const std::vector<double> grid = analysis_grid(trajectory, options.samples_per_interval);
-  return locate_extrema(trajectory, joint, grid).of_order[std::clamp(order, 0, kHighestAnalysedOrder)];
+JointExtrema joint_extrema(const Trajectory& trajectory, int joint, const AnalysisOptions& options) {
+  return locate_extrema(trajectory, joint, analysis_grid(trajectory, options.samples_per_interval));
 }
 
 Metrics analyze(const Trajectory& trajectory, const AnalysisOptions& options) {

@@ -21,9 +21,12 @@ namespace {
 
 using Keys = std::span<const std::string_view>;
 
-constexpr std::array<std::string_view, 9> kTaskKeys{"name",   "units",     "joints",
-                                                    "limits", "waypoints", "intervals",
-                                                    "sigma",  "boundary",  "interpolation"};
+constexpr std::array<std::string_view, 11> kTaskKeys{
+    "name",  "units",    "joints",        "limits",    "waypoints", "intervals",
+    "sigma", "boundary", "interpolation", "objective", "bounds"};
+constexpr std::array<std::string_view, 3> kObjectiveKeys{"weights", "total_time", "min_time"};
+constexpr std::array<std::string_view, 2> kWeightKeys{"time", "jerk"};
+constexpr std::array<std::string_view, 2> kBoundsKeys{"interval", "sigma"};
 constexpr std::array<std::string_view, 3> kDerivativeKeys{"velocity", "acceleration", "jerk"};
 constexpr std::array<std::string_view, 2> kBoundaryKeys{"start", "end"};
 constexpr std::array<std::string_view, 4> kInterpolationKeys{"kernel", "form", "delta",
@@ -158,7 +161,7 @@ std::optional<Units> parse_units(std::string_view text) {
   return std::nullopt;
 }
 
-enum class Bound { any, positive };
+enum class Bound { any, non_negative, positive };
 
 // A node together with what messages call it: its key path and the line of its key.
 // The key's line, not the value's: yaml-cpp marks an empty value (`start:` and nothing
@@ -209,6 +212,12 @@ class TaskReader {
     }
     if (const std::optional<Field> interpolation = member(root, "interpolation")) {
       task.interpolation = read_interpolation(*interpolation);
+    }
+    if (const std::optional<Field> objective = member(root, "objective")) {
+      task.objective = read_objective(*objective);
+    }
+    if (const std::optional<Field> bounds = member(root, "bounds")) {
+      task.bounds = read_bounds(*bounds);
     }
     return task;
   }
@@ -299,6 +308,7 @@ class TaskReader {
     }
     if (!std::isfinite(value)) fail(field, "expected a finite number, got " + describe(field.node));
     if (bound == Bound::positive && !(value > 0.0)) fail(field, "must be > 0, got " + text);
+    if (bound == Bound::non_negative && !(value >= 0.0)) fail(field, "must be >= 0, got " + text);
     return value;
   }
 
@@ -352,7 +362,9 @@ class TaskReader {
   Limits read_limits(const Field& map, std::size_t joints) const {
     expect_keys(map, kDerivativeKeys);
     const auto list = [&](std::string_view key) {
-      return numbers(require(map, key), joints, "one per joint", Bound::positive);
+      // Zero is a valid limit (a joint that must not move); whether the task can meet
+      // it is the planner's question, answered with the joint and quantity that bind.
+      return numbers(require(map, key), joints, "one per joint", Bound::non_negative);
     };
     // Braced initialisation evaluates left to right, so errors come in schema order.
     return Limits{list("velocity"), list("acceleration"), list("jerk")};
@@ -414,6 +426,46 @@ class TaskReader {
       }
     }
     return settings;
+  }
+
+  // Exactly one mode: two would leave the planner to guess which one was meant.
+  Objective read_objective(const Field& map) const {
+    expect_keys(map, kObjectiveKeys);
+    if (map.node.size() != 1) fail(map, "expected exactly one of " + join(kObjectiveKeys));
+    Objective objective;
+    if (const std::optional<Field> weights = member(map, "weights")) {
+      expect_keys(*weights, kWeightKeys);
+      objective.mode = Objective::Mode::weighted;
+      objective.time_weight = number(require(*weights, "time"), Bound::non_negative);
+      objective.jerk_weight = number(require(*weights, "jerk"), Bound::non_negative);
+      if (objective.time_weight == 0.0 && objective.jerk_weight == 0.0) {
+        fail(*weights, "time and jerk weights are both 0; nothing to minimise");
+      }
+    } else if (const std::optional<Field> total = member(map, "total_time")) {
+      objective.mode = Objective::Mode::total_time;
+      objective.total_time = number(*total, Bound::positive);
+    } else if (const std::optional<Field> min_time = member(map, "min_time")) {
+      if (!min_time->node.IsScalar() || min_time->node.Scalar() != "true") {
+        fail(*min_time, "expected true, got " + describe(min_time->node));
+      }
+      objective.mode = Objective::Mode::min_time;
+    }
+    return objective;
+  }
+
+  ParameterBounds read_bounds(const Field& map) const {
+    expect_keys(map, kBoundsKeys);
+    ParameterBounds bounds;
+    const auto range = [&](std::string_view key, std::pair<double, double>& out) {
+      const std::optional<Field> field = member(map, key);
+      if (!field) return;
+      const std::vector<double> values = numbers(*field, 2, "minimum and maximum", Bound::positive);
+      if (!(values[0] < values[1])) fail(*field, "minimum must be below maximum");
+      out = {values[0], values[1]};
+    };
+    range("interval", bounds.interval);
+    range("sigma", bounds.sigma);
+    return bounds;
   }
 
   std::string_view source_;

@@ -49,9 +49,14 @@ struct AnalysisOptions {
   int quadrature_pieces = 8;
 };
 
-// Every local extremum of q^(order) of one joint on [0, T] (order 0 … 3), with both
-// end points, in increasing time.
-std::vector<Extremum> extrema(const Trajectory& trajectory, int joint, int order, const AnalysisOptions& options = {});
+inline constexpr int kHighestAnalysedOrder = 3;  // jerk
+
+// Every local extremum of q^(k) of one joint on [0, T], k = 0 … 3, with both end
+// points, in increasing time.
+struct JointExtrema {
+  std::vector<Extremum> of_order[kHighestAnalysedOrder + 1];
+};
+JointExtrema joint_extrema(const Trajectory& trajectory, int joint, const AnalysisOptions& options = {});
 
 Metrics analyze(const Trajectory& trajectory, const AnalysisOptions& options = {});
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -47,6 +48,21 @@ struct InterpolationSettings {
   double max_condition = 1e10;  // refuse systems whose condition estimate exceeds this
 };
 
+// What the planner minimises (Eq. 1): K_T·T + K_J·JM, or JM at a fixed T, or T alone.
+struct Objective {
+  enum class Mode { weighted, total_time, min_time };
+  Mode mode = Mode::min_time;
+  double time_weight = 1.0;  // K_T
+  double jerk_weight = 0.0;  // K_J
+  double total_time = 0.0;   // total_time mode
+};
+
+// Box bounds on the optimisation variables, in seconds.
+struct ParameterBounds {
+  std::pair<double, double> interval{0.01, 1000.0};
+  std::pair<double, double> sigma{0.05, 20.0};
+};
+
 struct Task {
   std::string source;  // file the task came from, for messages
   std::string name;
@@ -58,6 +74,8 @@ struct Task {
   std::vector<double> sigma;      // one per joint (a single value in the file is repeated)
   Boundary boundary;
   InterpolationSettings interpolation;
+  Objective objective;  // default: minimum time
+  ParameterBounds bounds;
 
   int joint_count() const { return static_cast<int>(joints.size()); }
   int knot_count() const { return static_cast<int>(waypoints.rows()); }

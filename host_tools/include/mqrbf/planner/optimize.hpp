@@ -1,0 +1,65 @@
+#pragma once
+// Time–jerk optimal planning (Section 4): the intervals h_1 … h_{m−1} and one σ per
+// joint minimise K_T·T + K_J·JM (or JM at fixed T, or T alone) subject to
+// |q'| ≤ v_max, |q''| ≤ a_max, |q'''| ≤ j_max for every t in [0, T].
+//
+// The semi-infinite constraints become a few ordinary ones: the largest local extrema
+// of each derivative, located exactly, with gradients from the envelope theorem (the
+// time of an interior extremum moves, but the derivative there is zero). SLSQP gets
+// analytic gradients of everything through the linear solve.
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "mqrbf/planner/plan_file.hpp"
+#include "mqrbf/planner/result.hpp"
+#include "mqrbf/planner/task.hpp"
+#include "mqrbf/planner/trajectory.hpp"
+
+namespace mqrbf::planner {
+
+struct OptimizeOptions {
+  int max_evaluations = 400;
+  double relative_tolerance = 1e-7;  // on the objective and the variables
+  // Local extrema per joint and derivative handed to SLSQP as constraints: more than
+  // one keeps the constraint set smooth when the largest peak changes place.
+  int peaks_per_constraint = 3;
+  // Coarser than analyze()'s defaults, for speed; every result is re-verified with the
+  // defaults before it is returned.
+  AnalysisOptions analysis{48, 2};
+};
+
+// A point in the optimiser's variables and what it yields.
+struct Candidate {
+  std::vector<double> intervals;
+  std::vector<double> sigma;
+};
+
+struct Optimized {
+  Candidate parameters;
+  Trajectory trajectory;
+  SolverReport report;
+};
+
+// A start that meets every limit: distance-proportional intervals with σ tied to the
+// intervals, stretched in time until every peak is within its limit (with null
+// boundary conditions the k-th derivative scales exactly as 1/s^k). Fails, naming the
+// joint and quantity, when no stretch can work.
+Result<Candidate> feasible_start(const Task& task);
+
+Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options = {});
+
+// The worst limit of a trajectory: which joint, which quantity, peak / limit.
+struct Utilisation {
+  int joint = -1;
+  int order = 0;  // 1 velocity, 2 acceleration, 3 jerk
+  double peak = 0.0;
+  double limit = 0.0;
+  double ratio() const { return limit > 0.0 ? peak / limit : (peak > 0.0 ? HUGE_VAL : 0.0); }
+};
+Utilisation worst_utilisation(const Task& task, const Metrics& metrics);
+
+std::string_view derivative_name(int order);  // "velocity", "acceleration", "jerk"
+
+}  // namespace mqrbf::planner

@@ -1,0 +1,398 @@
+#include "mqrbf/planner/optimize.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <optional>
+#include <stdexcept>
+
+#include <nlopt.hpp>
+
+#include "mqrbf/planner/analysis.hpp"
+
+namespace mqrbf::planner {
+
+std::string_view derivative_name(int order) {
+  switch (order) {
+    case 1: return "velocity";
+    case 2: return "acceleration";
+    case 3: return "jerk";
+    default: return "position";
+  }
+}
+
+namespace {
+
+double limit_of(const Limits& limits, int joint, int order) {
+  const auto j = static_cast<std::size_t>(joint);
+  return order == 1 ? limits.velocity[j] : order == 2 ? limits.acceleration[j] : limits.jerk[j];
+}
+
+double peak_of(const JointMetrics& m, int order) {
+  return order == 1 ? m.velocity.value : order == 2 ? m.acceleration.value : m.jerk.value;
+}
+
+std::string format_number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", value);
+  return buffer;
+}
+
+InterpolationProblem problem_for(const Task& task, const Candidate& candidate) {
+  InterpolationProblem problem;
+  problem.waypoints = &task.waypoints;
+  problem.intervals = candidate.intervals;
+  problem.sigma = candidate.sigma;
+  problem.boundary = &task.boundary;
+  problem.settings = task.interpolation;
+  problem.joint_names = task.joints;
+  problem.units = task.units;
+  return problem;
+}
+
+// Limits that no stretching in time can meet.
+std::optional<Error> hopeless(const Task& task) {
+  const Limits& limits = *task.limits;
+  for (int j = 0; j < task.joint_count(); ++j) {
+    for (int k = 1; k <= 3; ++k) {
+      const double limit = limit_of(limits, j, k);
+      const std::string quantity = "joint " + task.joints[static_cast<std::size_t>(j)] + " " +
+                                   std::string(derivative_name(k));
+      if (limit == 0.0) {
+        return Error{"infeasible: " + quantity + " limit is 0, and an interpolated joint always moves"};
+      }
+      for (const auto* end : {&task.boundary.start, &task.boundary.end}) {
+        const std::optional<double>& value = end->of_order(k);
+        if (value && std::abs(*value) > limit) {
+          return Error{"infeasible: " + quantity + " at the " + (end == &task.boundary.start ? "start" : "end") +
+                       " is prescribed as " + format_number(*value) + ", above its limit " + format_number(limit)};
+        }
+      }
+    }
+  }
+  return std::nullopt;
+}
+
+// The objective and constraints at one point, with their gradients, computed together
+// (NLopt asks for them separately at the same point).
+class Problem {
+ public:
+  Problem(const Task& task, const Objective& objective, const OptimizeOptions& options)
+      : task_(task), objective_(objective), options_(options) {
+    intervals_ = task.knot_count() - 1;
+    joints_ = task.joint_count();
+    variables_ = intervals_ + joints_;
+    constraints_ = joints_ * 3 * options_.peaks_per_constraint;
+  }
+
+  int variables() const { return variables_; }
+  int constraints() const { return constraints_; }
+  int evaluations() const { return evaluations_; }
+
+  double objective(const double* x, double* gradient) {
+    evaluate(x);
+    if (gradient != nullptr) std::copy(objective_gradient_.begin(), objective_gradient_.end(), gradient);
+    return objective_value_;
+  }
+
+  void constraint_values(const double* x, double* result, double* gradient) {
+    evaluate(x);
+    std::copy(constraint_values_.begin(), constraint_values_.end(), result);
+    if (gradient != nullptr) std::copy(constraint_gradient_.begin(), constraint_gradient_.end(), gradient);
+  }
+
+  static Candidate candidate(const Task& task, const double* x) {
+    const auto intervals = static_cast<std::size_t>(task.knot_count() - 1);
+    Candidate c;
+    c.intervals.assign(x, x + intervals);
+    c.sigma.assign(x + intervals, x + intervals + static_cast<std::size_t>(task.joint_count()));
+    return c;
+  }
+
+ private:
+  void evaluate(const double* x) {
+    const auto n = static_cast<std::size_t>(variables_);
+    if (!last_x_.empty() && std::equal(last_x_.begin(), last_x_.end(), x)) return;
+    last_x_.assign(x, x + n);
+    ++evaluations_;
+    objective_gradient_.assign(n, 0.0);
+    constraint_values_.assign(static_cast<std::size_t>(constraints_), 0.0);
+    constraint_gradient_.assign(static_cast<std::size_t>(constraints_) * n, 0.0);
+
+    const Candidate c = candidate(task_, x);
+    std::vector<JointSensitivity> sensitivities;
+    const Result<Trajectory> built = interpolate(problem_for(task_, c), &sensitivities);
+    if (!built) {
+      // Outside where the system is solvable (σ too large for these intervals): tell
+      // SLSQP the point is bad without inventing a gradient.
+      objective_value_ = 1e10;
+      std::fill(constraint_values_.begin(), constraint_values_.end(), 1e3);
+      return;
+    }
+    const Trajectory& trajectory = *built;
+    const double duration = trajectory.duration();
+    std::vector<double> gradient(static_cast<std::size_t>(intervals_ + 1));
+
+    double jerk_index = 0.0;
+    std::vector<double> jerk_index_gradient(n, 0.0);
+    std::size_t row = 0;
+    for (int j = 0; j < joints_; ++j) {
+      const JointSensitivity& sensitivity = sensitivities[static_cast<std::size_t>(j)];
+      const auto sigma_column = static_cast<std::size_t>(intervals_ + j);
+
+      // Peak constraints: |extremum| / limit − 1 ≤ 0 for the largest few extrema.
+      const JointExtrema found = joint_extrema(trajectory, j, options_.analysis);
+      for (int k = 1; k <= 3; ++k) {
+        std::vector<Extremum> peaks = found.of_order[k];
+        std::sort(peaks.begin(), peaks.end(),
+                  [](const Extremum& a, const Extremum& b) { return std::abs(a.value) > std::abs(b.value); });
+        const double limit = limit_of(*task_.limits, j, k);
+        for (int p = 0; p < options_.peaks_per_constraint; ++p, ++row) {
+          const Extremum& e = peaks[std::min(static_cast<std::size_t>(p), peaks.size() - 1)];
+          constraint_values_[row] = std::abs(e.value) / limit - 1.0;
+          const double scale = (e.value >= 0.0 ? 1.0 : -1.0) / limit;
+          parameter_gradient(trajectory, sensitivity, j, k, e.time, gradient.data());
+          // At t = T the peak's time moves with every interval: dT/dh_l = 1.
+          const double end_slope = e.time == duration ? trajectory.derivative(j, k + 1, duration) : 0.0;
+          double* out = &constraint_gradient_[row * n];
+          for (int l = 0; l < intervals_; ++l) out[l] = scale * (gradient[static_cast<std::size_t>(l)] + end_slope);
+          out[sigma_column] = scale * gradient[static_cast<std::size_t>(intervals_)];
+        }
+      }
+
+      // JM_j = √(I/T), I = ∫ q'''² dt; dI/dp = ∫ 2 q''' ∂q'''/∂p dt + q'''(T)²·dT/dp.
+      double integral = 0.0;
+      std::vector<double> integral_gradient(static_cast<std::size_t>(intervals_ + 1), 0.0);
+      const int pieces = std::max(options_.analysis.quadrature_pieces, 1);
+      const QuadratureRule& rule = gauss_legendre_rule(8);
+      for (int i = 0; i < intervals_; ++i) {
+        const double a = trajectory.knots[static_cast<std::size_t>(i)];
+        const double width = (trajectory.knots[static_cast<std::size_t>(i) + 1] - a) / pieces;
+        for (int piece = 0; piece < pieces; ++piece) {
+          const double mid = a + (piece + 0.5) * width;
+          for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
+            const double t = mid + 0.5 * width * rule.nodes[q];
+            const double weight = 0.5 * width * rule.weights[q];
+            const double jerk = trajectory.derivative(j, 3, t);
+            integral += weight * jerk * jerk;
+            parameter_gradient(trajectory, sensitivity, j, 3, t, gradient.data());
+            for (std::size_t p = 0; p < gradient.size(); ++p) integral_gradient[p] += weight * 2.0 * jerk * gradient[p];
+          }
+        }
+      }
+      const double end_jerk = trajectory.derivative(j, 3, duration);
+      const double rms = std::sqrt(integral / duration);
+      jerk_index += rms;
+      if (rms > 0.0) {
+        for (int l = 0; l < intervals_; ++l) {
+          const double d_integral = integral_gradient[static_cast<std::size_t>(l)] + end_jerk * end_jerk;
+          jerk_index_gradient[static_cast<std::size_t>(l)] +=
+              (d_integral / duration - integral / (duration * duration)) / (2.0 * rms);
+        }
+        jerk_index_gradient[sigma_column] +=
+            integral_gradient[static_cast<std::size_t>(intervals_)] / duration / (2.0 * rms);
+      }
+    }
+
+    switch (objective_.mode) {
+      case Objective::Mode::weighted:
+        objective_value_ = objective_.time_weight * duration + objective_.jerk_weight * jerk_index;
+        for (std::size_t p = 0; p < n; ++p) {
+          objective_gradient_[p] = objective_.jerk_weight * jerk_index_gradient[p] +
+                                   (p < static_cast<std::size_t>(intervals_) ? objective_.time_weight : 0.0);
+        }
+        break;
+      case Objective::Mode::total_time:
+        objective_value_ = jerk_index;
+        objective_gradient_ = jerk_index_gradient;
+        break;
+      case Objective::Mode::min_time:
+        objective_value_ = duration;
+        for (int l = 0; l < intervals_; ++l) objective_gradient_[static_cast<std::size_t>(l)] = 1.0;
+        break;
+    }
+  }
+
+  const Task& task_;
+  Objective objective_;
+  OptimizeOptions options_;
+  int intervals_ = 0;
+  int joints_ = 0;
+  int variables_ = 0;
+  int constraints_ = 0;
+  int evaluations_ = 0;
+  std::vector<double> last_x_;
+  double objective_value_ = 0.0;
+  std::vector<double> objective_gradient_;
+  std::vector<double> constraint_values_;
+  std::vector<double> constraint_gradient_;
+};
+
+std::string describe(nlopt::result result) {
+  switch (result) {
+    case nlopt::SUCCESS: return "success";
+    case nlopt::STOPVAL_REACHED: return "objective reached its stop value";
+    case nlopt::FTOL_REACHED: return "objective converged (relative tolerance)";
+    case nlopt::XTOL_REACHED: return "variables converged (relative tolerance)";
+    case nlopt::MAXEVAL_REACHED: return "evaluation limit reached";
+    case nlopt::MAXTIME_REACHED: return "time limit reached";
+    case nlopt::ROUNDOFF_LIMITED: return "stopped by round-off";
+    case nlopt::FORCED_STOP: return "forced stop";
+    default: return "failed (" + std::to_string(static_cast<int>(result)) + ")";
+  }
+}
+
+}  // namespace
+
+Utilisation worst_utilisation(const Task& task, const Metrics& metrics) {
+  Utilisation worst;
+  if (!task.limits) return worst;
+  for (int j = 0; j < static_cast<int>(metrics.joints.size()); ++j) {
+    for (int k = 1; k <= 3; ++k) {
+      const Utilisation u{j, k, peak_of(metrics.joints[static_cast<std::size_t>(j)], k),
+                          limit_of(*task.limits, j, k)};
+      if (worst.joint < 0 || u.ratio() > worst.ratio()) worst = u;
+    }
+  }
+  return worst;
+}
+
+Result<Candidate> feasible_start(const Task& task) {
+  if (!task.limits) {
+    return Error{task.source + ": limits: missing; the planner needs velocity, acceleration and jerk limits"};
+  }
+  if (auto error = hopeless(task)) return *error;
+  const int m = task.knot_count();
+  const int n = task.joint_count();
+  // Each interval gets the time its largest move would take at full speed; intervals
+  // without motion get a tenth of the mean so that no knot pair collapses.
+  Candidate c;
+  for (int i = 0; i + 1 < m; ++i) {
+    double needed = 0.0;
+    for (int j = 0; j < n; ++j) {
+      needed = std::max(needed, std::abs(task.waypoints(i + 1, j) - task.waypoints(i, j)) /
+                                    task.limits->velocity[static_cast<std::size_t>(j)]);
+    }
+    c.intervals.push_back(needed);
+  }
+  const double mean = std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0) / (m - 1);
+  for (double& h : c.intervals) h = mean > 0.0 ? std::max(h, 0.1 * mean) : 1.0;
+  // σ about half an interval: the PUMA optimum's ratio, and comfortably conditioned.
+  const double typical = std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0) / (m - 1);
+  c.sigma.assign(static_cast<std::size_t>(n), 0.5 * typical);
+
+  // Stretch: derivative k scales as 1/s^k when every interval and σ scale by s.
+  // Non-zero boundary values break the exact scaling, hence a few rounds.
+  for (int round = 0; round < 20; ++round) {
+    const Result<Trajectory> trajectory = interpolate(problem_for(task, c));
+    if (!trajectory) return trajectory.error();
+    const Metrics metrics = analyze(*trajectory);
+    double stretch = 0.0;
+    for (int j = 0; j < n; ++j) {
+      for (int k = 1; k <= 3; ++k) {
+        const double ratio = peak_of(metrics.joints[static_cast<std::size_t>(j)], k) / limit_of(*task.limits, j, k);
+        stretch = std::max(stretch, std::pow(ratio, 1.0 / k));
+      }
+    }
+    if (stretch <= 1.0 && round > 0) return c;
+    const double factor = std::max(stretch, 1e-3) * 1.01;
+    for (double& h : c.intervals) h *= factor;
+    for (double& s : c.sigma) s *= factor;
+  }
+  const Utilisation worst = worst_utilisation(task, analyze(*interpolate(problem_for(task, c))));
+  return Error{"infeasible: no stretch in time meets the limits; worst is joint " +
+               task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
+               " at " + format_number(worst.ratio() * 100.0) + "% of its limit"};
+}
+
+Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options) {
+  const auto started = std::chrono::steady_clock::now();
+  Result<Candidate> start = feasible_start(task);
+  if (!start) return start.error();
+  Candidate initial = *start;
+  if (objective.mode == Objective::Mode::total_time) {
+    const double total = std::accumulate(initial.intervals.begin(), initial.intervals.end(), 0.0);
+    const double factor = objective.total_time / total;
+    for (double& h : initial.intervals) h *= factor;
+    for (double& s : initial.sigma) s *= factor;
+  }
+
+  Problem problem(task, objective, options);
+  const auto variables = static_cast<unsigned>(problem.variables());
+  std::vector<double> x = initial.intervals;
+  x.insert(x.end(), initial.sigma.begin(), initial.sigma.end());
+  std::vector<double> lower(variables);
+  std::vector<double> upper(variables);
+  for (unsigned p = 0; p < variables; ++p) {
+    const auto& range = p < initial.intervals.size() ? task.bounds.interval : task.bounds.sigma;
+    lower[p] = std::min(range.first, x[p]);
+    upper[p] = std::max(range.second, x[p]);
+  }
+
+  nlopt::opt solver(nlopt::LD_SLSQP, variables);
+  solver.set_lower_bounds(lower);
+  solver.set_upper_bounds(upper);
+  solver.set_min_objective(
+      [](unsigned, const double* point, double* gradient, void* data) {
+        return static_cast<Problem*>(data)->objective(point, gradient);
+      },
+      &problem);
+  solver.add_inequality_mconstraint(
+      [](unsigned, double* result, unsigned, const double* point, double* gradient, void* data) {
+        static_cast<Problem*>(data)->constraint_values(point, result, gradient);
+      },
+      &problem, std::vector<double>(static_cast<std::size_t>(problem.constraints()), 1e-9));
+  struct TotalTime {
+    double value;
+    unsigned intervals;
+  } total_time{objective.total_time, static_cast<unsigned>(initial.intervals.size())};
+  if (objective.mode == Objective::Mode::total_time) {
+    solver.add_equality_constraint(
+        [](unsigned n, const double* point, double* gradient, void* data) {
+          const auto* t = static_cast<const TotalTime*>(data);
+          if (gradient != nullptr) {
+            for (unsigned p = 0; p < n; ++p) gradient[p] = p < t->intervals ? 1.0 : 0.0;
+          }
+          return std::accumulate(point, point + t->intervals, 0.0) - t->value;
+        },
+        &total_time, 1e-9);
+  }
+  solver.set_ftol_rel(options.relative_tolerance);
+  solver.set_xtol_rel(options.relative_tolerance);
+  solver.set_maxeval(options.max_evaluations);
+
+  double best = 0.0;
+  std::string status;
+  try {
+    status = describe(solver.optimize(x, best));
+  } catch (const nlopt::roundoff_limited&) {
+    status = describe(nlopt::ROUNDOFF_LIMITED);
+  } catch (const std::exception& error) {
+    status = std::string("failed: ") + error.what();
+  }
+
+  Optimized result;
+  result.parameters = Problem::candidate(task, x.data());
+  Result<Trajectory> trajectory = interpolate(problem_for(task, result.parameters));
+  if (!trajectory) return trajectory.error();
+  result.trajectory = std::move(trajectory).value();
+  // Verify with the full analysis, not the optimiser's coarser one.
+  const Metrics metrics = analyze(result.trajectory);
+  const Utilisation worst = worst_utilisation(task, metrics);
+  if (worst.ratio() > 1.0 + 1e-6) {
+    return Error{"infeasible: the optimiser (" + status + ") ended with joint " +
+                 task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
+                 " at " + format_number(worst.peak) + ", above its limit " + format_number(worst.limit)};
+  }
+  result.report.method = "slsqp";
+  result.report.status = status;
+  result.report.evaluations = problem.evaluations();
+  result.report.iterations = solver.get_numevals();
+  result.report.objective = best;
+  result.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
+
+}  // namespace mqrbf::planner
