@@ -4,6 +4,7 @@ add_executable(mqrbf_tests
   analysis_test.cpp
   interpolation_test.cpp
   kernel_test.cpp
+  optimize_test.cpp
   paper_tables_test.cpp
   plan_file_test.cpp
   sensitivity_test.cpp

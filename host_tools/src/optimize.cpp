@@ -246,6 +246,18 @@ std::string describe(nlopt::result result) {
 
 }  // namespace
 
+ProblemPoint evaluate_problem(const Task& task, const Objective& objective, const OptimizeOptions& options,
+                              const std::vector<double>& x) {
+  Problem problem(task, objective, options);
+  ProblemPoint point;
+  point.gradient.resize(x.size());
+  point.constraints.resize(static_cast<std::size_t>(problem.constraints()));
+  point.jacobian.resize(point.constraints.size() * x.size());
+  point.objective = problem.objective(x.data(), point.gradient.data());
+  problem.constraint_values(x.data(), point.constraints.data(), point.jacobian.data());
+  return point;
+}
+
 Utilisation worst_utilisation(const Task& task, const Metrics& metrics) {
   Utilisation worst;
   if (!task.limits) return worst;

@@ -50,6 +50,18 @@ Result<Candidate> feasible_start(const Task& task);
 
 Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options = {});
 
+// The optimiser's view of one point x = (h_1 … h_{m−1}, σ_1 … σ_n), for tests and
+// diagnostics: the objective and its gradient, the constraints (≤ 0 is feasible) and
+// their Jacobian, row-major.
+struct ProblemPoint {
+  double objective = 0.0;
+  std::vector<double> gradient;
+  std::vector<double> constraints;
+  std::vector<double> jacobian;
+};
+ProblemPoint evaluate_problem(const Task& task, const Objective& objective, const OptimizeOptions& options,
+                              const std::vector<double>& x);
+
 // The worst limit of a trajectory: which joint, which quantity, peak / limit.
 struct Utilisation {
   int joint = -1;

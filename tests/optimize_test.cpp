@@ -1,0 +1,164 @@
+// Planning on the PUMA 560 task (Tables 4–5): the acceptance numbers, limits
+// checked independently of the optimiser's own constraint evaluation, gradients
+// against finite differences, and infeasible tasks reported by name.
+#include "mqrbf/planner/optimize.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include <gtest/gtest.h>
+
+#include "mqrbf/planner/analysis.hpp"
+#include "test_support.hpp"
+
+namespace mqrbf::planner {
+namespace {
+
+using mqrbf::testing::load_example;
+
+// Every limit, on a 1 ms grid and at the located extrema, with a relative slack only
+// for rounding.
+void expect_within_limits(const Task& task, const Trajectory& trajectory) {
+  const Limits& limits = *task.limits;
+  const double slack = 1 + 1e-6;
+  const std::vector<double>* per_order[] = {nullptr, &limits.velocity, &limits.acceleration, &limits.jerk};
+  for (int j = 0; j < trajectory.joint_count(); ++j) {
+    const auto jj = static_cast<std::size_t>(j);
+    for (int k = 1; k <= 3; ++k) {
+      const double limit = (*per_order[k])[jj];
+      for (double t = 0.0; t <= trajectory.duration(); t += 1e-3) {
+        ASSERT_LE(std::abs(trajectory.derivative(j, k, t)), limit * slack)
+            << task.joints[jj] << " " << derivative_name(k) << " at t = " << t;
+      }
+      for (const Extremum& e : joint_extrema(trajectory, j).of_order[k]) {
+        ASSERT_LE(std::abs(e.value), limit * slack) << task.joints[jj] << " " << derivative_name(k) << " at " << e.time;
+      }
+    }
+  }
+}
+
+Objective total_time(double t) { return {Objective::Mode::total_time, 0.0, 1.0, t}; }
+
+TEST(Optimize, TotalTimeHermiteBeatsThePaperOptimum) {
+  const Task task = load_example("puma560.yaml");
+  const Result<Optimized> result = optimize(task, total_time(9.0971));
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  EXPECT_NEAR(result->trajectory.duration(), 9.0971, 1e-6);
+  const Metrics metrics = analyze(result->trajectory);
+  EXPECT_LE(metrics.jerk_index, 173.5);
+  expect_within_limits(task, result->trajectory);
+  EXPECT_GT(result->report.evaluations, 0);
+  EXPECT_FALSE(result->report.status.empty());
+}
+
+TEST(Optimize, TotalTimePaperForm) {
+  Task task = load_example("puma560.yaml");
+  task.interpolation.form = Form::paper;
+  const Result<Optimized> result = optimize(task, total_time(9.0971));
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  EXPECT_LE(analyze(result->trajectory).jerk_index, 176.5);  // the paper's own optimum: 177.3
+  expect_within_limits(task, result->trajectory);
+}
+
+TEST(Optimize, MinimumTimeMakesALimitActive) {
+  const Task task = load_example("puma560.yaml");
+  const Result<Optimized> result = optimize(task, {Objective::Mode::min_time, 1.0, 0.0, 0.0});
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  expect_within_limits(task, result->trajectory);
+  const Utilisation worst = worst_utilisation(task, analyze(result->trajectory));
+  EXPECT_GE(worst.ratio(), 0.995) << "no limit is active: T could shrink";
+  EXPECT_LT(result->trajectory.duration(), 9.0971);  // faster than the paper's weighted optimum
+}
+
+TEST(Optimize, WeightedSumTradesTimeForJerk) {
+  const Task task = load_example("puma560.yaml");
+  const Result<Optimized> fast = optimize(task, {Objective::Mode::weighted, 1.0, 0.01, 0.0});
+  const Result<Optimized> smooth = optimize(task, {Objective::Mode::weighted, 1.0, 0.2, 0.0});
+  ASSERT_TRUE(fast.ok()) << fast.error().message;
+  ASSERT_TRUE(smooth.ok()) << smooth.error().message;
+  expect_within_limits(task, fast->trajectory);
+  expect_within_limits(task, smooth->trajectory);
+  EXPECT_LT(fast->trajectory.duration(), smooth->trajectory.duration());
+  EXPECT_GT(analyze(fast->trajectory).jerk_index, analyze(smooth->trajectory).jerk_index);
+}
+
+TEST(Optimize, EveryShippedExampleWithLimitsPlansInEveryMode) {
+  for (const char* name : {"puma560.yaml", "ur5e.yaml"}) {
+    const Task task = load_example(name);
+    for (const Objective& objective :
+         {total_time(10.0), Objective{Objective::Mode::min_time, 1, 0, 0}, Objective{Objective::Mode::weighted, 1, 0.05, 0}}) {
+      const Result<Optimized> result = optimize(task, objective);
+      ASSERT_TRUE(result.ok()) << name << ": " << result.error().message;
+      expect_within_limits(task, result->trajectory);
+    }
+  }
+}
+
+TEST(FeasibleStart, MeetsEveryLimit) {
+  const Task task = load_example("puma560.yaml");
+  const Result<Candidate> start = feasible_start(task);
+  ASSERT_TRUE(start.ok()) << start.error().message;
+  Task at_start = task;
+  at_start.intervals = start->intervals;
+  at_start.sigma = start->sigma;
+  expect_within_limits(task, *interpolate(at_start));
+}
+
+TEST(Optimize, ZeroLimitIsInfeasibleNamingJointAndQuantity) {
+  Task task = load_example("puma560.yaml");
+  task.limits->acceleration[2] = 0.0;
+  const Result<Optimized> result = optimize(task, total_time(9.0));
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.error().message.find("infeasible"), std::string::npos) << result.error().message;
+  EXPECT_NE(result.error().message.find("q3 acceleration"), std::string::npos) << result.error().message;
+}
+
+TEST(Optimize, BoundaryValueAboveItsLimitIsInfeasible) {
+  Task task = load_example("puma560.yaml");
+  task.boundary.start.velocity = 120.0;  // q1's limit is 100
+  const Result<Optimized> result = optimize(task, {Objective::Mode::min_time, 1, 0, 0});
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.error().message.find("q1 velocity at the start"), std::string::npos) << result.error().message;
+}
+
+TEST(Optimize, TooShortATotalTimeIsReportedNotReturned) {
+  const Task task = load_example("puma560.yaml");
+  const Result<Optimized> result = optimize(task, total_time(5.0));  // minimum time is ~8.7 s
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.error().message.find("infeasible"), std::string::npos) << result.error().message;
+}
+
+// The analytic gradients SLSQP receives, against central differences of the same
+// evaluation. Near a peak-ordering switch a difference would straddle a kink, so the
+// check uses a point away from the optimum.
+TEST(ProblemGradients, MatchFiniteDifferences) {
+  const Task task = load_example("puma560.yaml");
+  OptimizeOptions options;
+  options.analysis = {400, 8};
+  std::vector<double> x = task.intervals;
+  x.insert(x.end(), task.sigma.begin(), task.sigma.end());
+  for (const Objective& objective : {total_time(9.0971), Objective{Objective::Mode::weighted, 1.0, 0.1, 0.0}}) {
+    const ProblemPoint base = evaluate_problem(task, objective, options, x);
+    const std::size_t n = x.size();
+    for (std::size_t p = 0; p < n; ++p) {
+      const double step = 1e-6;
+      std::vector<double> up = x;
+      std::vector<double> down = x;
+      up[p] += step;
+      down[p] -= step;
+      const ProblemPoint plus = evaluate_problem(task, objective, options, up);
+      const ProblemPoint minus = evaluate_problem(task, objective, options, down);
+      const double numeric = (plus.objective - minus.objective) / (2 * step);
+      EXPECT_NEAR(base.gradient[p], numeric, 1e-5 * std::max(1.0, std::abs(numeric))) << "objective, variable " << p;
+      for (std::size_t c = 0; c < base.constraints.size(); ++c) {
+        const double dc = (plus.constraints[c] - minus.constraints[c]) / (2 * step);
+        EXPECT_NEAR(base.jacobian[c * n + p], dc, 1e-4 * std::max(1.0, std::abs(dc)))
+            << "constraint " << c << ", variable " << p;
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace mqrbf::planner
