@@ -3,13 +3,14 @@ add_library(mqrbf_planner
   src/analysis.cpp
   src/interpolation.cpp
   src/optimize.cpp
+  src/pareto.cpp
   src/plan_file.cpp
   src/task.cpp)
 add_library(mqrbf::planner ALIAS mqrbf_planner)
 target_include_directories(mqrbf_planner PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(mqrbf_planner PUBLIC mqrbf::firmware Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt)
+target_link_libraries(mqrbf_planner PUBLIC mqrbf::firmware Eigen3::Eigen PRIVATE yaml-cpp nlohmann_json::nlohmann_json NLopt::nlopt Pagmo::pagmo)
 mqrbf_set_warnings(mqrbf_planner)
 
 # The command-line tool, build/bin/mqrbf.
@@ -17,7 +18,9 @@ add_executable(mqrbf
   cli/main.cpp
   cli/task_options.cpp
   cli/analyze_command.cpp
+  cli/pareto_command.cpp
   cli/plan_command.cpp
+  cli/progress.cpp
   cli/report.cpp)
 target_link_libraries(mqrbf PRIVATE mqrbf::planner CLI11::CLI11)
 target_compile_definitions(mqrbf PRIVATE MQRBF_VERSION="${PROJECT_VERSION}")

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   const auto add = [&](Runner runner) { runners.emplace(app.get_subcommands({}).back(), std::move(runner)); };
   add(add_analyze_command(app));
   add(add_plan_command(app));
+  add(add_pareto_command(app));
 
   try {
     app.parse(argc, argv);

@@ -271,6 +271,22 @@ Utilisation worst_utilisation(const Task& task, const Metrics& metrics) {
   return worst;
 }
 
+double stretch_to_limits(const Task& task, const Metrics& metrics) {
+  double stretch = 0.0;
+  for (int j = 0; j < static_cast<int>(metrics.joints.size()); ++j) {
+    for (int k = 1; k <= 3; ++k) {
+      const double ratio = peak_of(metrics.joints[static_cast<std::size_t>(j)], k) / limit_of(*task.limits, j, k);
+      stretch = std::max(stretch, std::pow(ratio, 1.0 / k));
+    }
+  }
+  return stretch;
+}
+
+void stretch(Candidate& candidate, double factor) {
+  for (double& h : candidate.intervals) h *= factor;
+  for (double& s : candidate.sigma) s *= factor;
+}
+
 Result<Candidate> feasible_start(const Task& task) {
   if (!task.limits) {
     return Error{task.source + ": limits: missing; the planner needs velocity, acceleration and jerk limits"};
@@ -300,18 +316,9 @@ Result<Candidate> feasible_start(const Task& task) {
   for (int round = 0; round < 20; ++round) {
     const Result<Trajectory> trajectory = interpolate(problem_for(task, c));
     if (!trajectory) return trajectory.error();
-    const Metrics metrics = analyze(*trajectory);
-    double stretch = 0.0;
-    for (int j = 0; j < n; ++j) {
-      for (int k = 1; k <= 3; ++k) {
-        const double ratio = peak_of(metrics.joints[static_cast<std::size_t>(j)], k) / limit_of(*task.limits, j, k);
-        stretch = std::max(stretch, std::pow(ratio, 1.0 / k));
-      }
-    }
-    if (stretch <= 1.0 && round > 0) return c;
-    const double factor = std::max(stretch, 1e-3) * 1.01;
-    for (double& h : c.intervals) h *= factor;
-    for (double& s : c.sigma) s *= factor;
+    const double factor_needed = stretch_to_limits(task, analyze(*trajectory));
+    if (factor_needed <= 1.0 && round > 0) return c;
+    stretch(c, std::max(factor_needed, 1e-3) * 1.01);
   }
   const Utilisation worst = worst_utilisation(task, analyze(*interpolate(problem_for(task, c))));
   return Error{"infeasible: no stretch in time meets the limits; worst is joint " +
@@ -321,14 +328,16 @@ Result<Candidate> feasible_start(const Task& task) {
 
 Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options) {
   const auto started = std::chrono::steady_clock::now();
-  Result<Candidate> start = feasible_start(task);
+  if (!task.limits) {
+    return Error{task.source + ": limits: missing; the planner needs velocity, acceleration and jerk limits"};
+  }
+  if (auto error = hopeless(task)) return *error;
+  Result<Candidate> start = options.start ? Result<Candidate>(*options.start) : feasible_start(task);
   if (!start) return start.error();
   Candidate initial = *start;
   if (objective.mode == Objective::Mode::total_time) {
     const double total = std::accumulate(initial.intervals.begin(), initial.intervals.end(), 0.0);
-    const double factor = objective.total_time / total;
-    for (double& h : initial.intervals) h *= factor;
-    for (double& s : initial.sigma) s *= factor;
+    stretch(initial, objective.total_time / total);
   }
 
   Problem problem(task, objective, options);

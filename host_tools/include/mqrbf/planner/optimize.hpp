@@ -9,6 +9,7 @@
 // analytic gradients of everything through the linear solve.
 
 #include <cmath>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,12 @@
 
 namespace mqrbf::planner {
 
+// A point in the optimiser's variables.
+struct Candidate {
+  std::vector<double> intervals;
+  std::vector<double> sigma;
+};
+
 struct OptimizeOptions {
   int max_evaluations = 400;
   double relative_tolerance = 1e-7;  // on the objective and the variables
@@ -28,13 +35,10 @@ struct OptimizeOptions {
   // Coarser than analyze()'s defaults, for speed; every result is re-verified with the
   // defaults before it is returned.
   AnalysisOptions analysis{48, 2};
+  // Where SLSQP starts; by default feasible_start(), scaled to the fixed total time.
+  std::optional<Candidate> start;
 };
 
-// A point in the optimiser's variables and what it yields.
-struct Candidate {
-  std::vector<double> intervals;
-  std::vector<double> sigma;
-};
 
 struct Optimized {
   Candidate parameters;
@@ -47,6 +51,12 @@ struct Optimized {
 // boundary conditions the k-th derivative scales exactly as 1/s^k). Fails, naming the
 // joint and quantity, when no stretch can work.
 Result<Candidate> feasible_start(const Task& task);
+
+// The time stretch s that brings every peak within its limit (≤ 1: already within):
+// max over joints and k of (peak_k / limit_k)^(1/k). Exact for null boundary values.
+double stretch_to_limits(const Task& task, const Metrics& metrics);
+// Scales every interval and σ by factor: the trajectory runs factor times slower.
+void stretch(Candidate& candidate, double factor);
 
 Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options = {});
 
