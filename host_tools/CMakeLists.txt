@@ -1,10 +1,12 @@
 # The planner library: task files, interpolation, analysis.
 add_library(mqrbf_planner
   src/analysis.cpp
+  src/comparison.cpp
   src/interpolation.cpp
   src/optimize.cpp
   src/pareto.cpp
   src/plan_file.cpp
+  src/splines.cpp
   src/task.cpp)
 add_library(mqrbf::planner ALIAS mqrbf_planner)
 target_include_directories(mqrbf_planner PUBLIC
@@ -18,10 +20,11 @@ add_executable(mqrbf
   cli/main.cpp
   cli/task_options.cpp
   cli/analyze_command.cpp
+  cli/compare_command.cpp
   cli/pareto_command.cpp
   cli/plan_command.cpp
   cli/progress.cpp
   cli/report.cpp)
-target_link_libraries(mqrbf PRIVATE mqrbf::planner CLI11::CLI11)
+target_link_libraries(mqrbf PRIVATE mqrbf::planner CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(mqrbf PRIVATE MQRBF_VERSION="${PROJECT_VERSION}")
 mqrbf_set_warnings(mqrbf)

@@ -8,6 +8,7 @@ add_executable(mqrbf_tests
   paper_tables_test.cpp
   plan_file_test.cpp
   sensitivity_test.cpp
+  splines_test.cpp
   task_test.cpp)
 target_link_libraries(mqrbf_tests PRIVATE mqrbf::planner GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(mqrbf_tests PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

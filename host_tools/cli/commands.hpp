@@ -21,6 +21,7 @@ using Runner = std::function<int()>;
 Runner add_analyze_command(CLI::App& app);
 Runner add_plan_command(CLI::App& app);
 Runner add_pareto_command(CLI::App& app);
+Runner add_compare_command(CLI::App& app);
 
 // Prints "mqrbf: <message>" as one line on stderr and returns the exit code.
 int report_error(const std::string& message, ExitCode code);

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   add(add_analyze_command(app));
   add(add_plan_command(app));
   add(add_pareto_command(app));
+  add(add_compare_command(app));
 
   try {
     app.parse(argc, argv);

@@ -11,12 +11,13 @@ namespace {
 
 // The grid on which sign changes are bracketed: knots included, so that a root at a
 // knot is never straddled by two cells in an unlucky way.
-std::vector<double> analysis_grid(const Trajectory& trajectory, int samples_per_interval) {
+std::vector<double> analysis_grid(const Profiles& trajectory, int samples_per_interval) {
   std::vector<double> grid;
   const int per_interval = std::max(samples_per_interval, 2);
-  for (std::size_t i = 0; i + 1 < trajectory.knots.size(); ++i) {
-    const double a = trajectory.knots[i];
-    const double h = trajectory.knots[i + 1] - a;
+  const std::vector<double>& knots = trajectory.knot_times();
+  for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
+    const double a = knots[i];
+    const double h = knots[i + 1] - a;
     for (int s = 0; s < per_interval; ++s) {
       grid.push_back(a + h * s / per_interval);
     }
@@ -27,7 +28,7 @@ std::vector<double> analysis_grid(const Trajectory& trajectory, int samples_per_
 
 // Root of q^(order) in [a, b], where it changes sign: Newton on q^(order+1), falling
 // back to bisection whenever a step leaves the bracket.
-double refine_root(const Trajectory& trajectory, int joint, int order, double a, double b, double fa) {
+double refine_root(const Profiles& trajectory, int joint, int order, double a, double b, double fa) {
   double x = 0.5 * (a + b);
   const double tolerance = 1e-13 * std::max(1.0, trajectory.duration());
   for (int iteration = 0; iteration < 100 && b - a > tolerance; ++iteration) {
@@ -49,7 +50,7 @@ double refine_root(const Trajectory& trajectory, int joint, int order, double a,
 }
 
 // Times where q^(order) changes sign, in increasing order.
-std::vector<double> sign_changes(const Trajectory& trajectory, int joint, int order, const std::vector<double>& grid,
+std::vector<double> sign_changes(const Profiles& trajectory, int joint, int order, const std::vector<double>& grid,
                                  const std::vector<double>& values) {
   std::vector<double> roots;
   for (std::size_t i = 0; i + 1 < grid.size(); ++i) {
@@ -64,18 +65,16 @@ std::vector<double> sign_changes(const Trajectory& trajectory, int joint, int or
   return roots;
 }
 
-JointExtrema locate_extrema(const Trajectory& trajectory, int joint, const std::vector<double>& grid) {
+JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid) {
   // q^(1) … q^(4) on the grid, one evaluation per grid point.
   constexpr int kOrders = kHighestAnalysedOrder + 1;
   std::vector<double> values[kOrders];
-  const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
-  const KernelShape<double> shape = jt.shape(trajectory.kernel);
   for (std::vector<double>& column : values) {
     column.resize(grid.size());
   }
   for (std::size_t i = 0; i < grid.size(); ++i) {
     double d[kOrders];
-    evaluate_basis<double>(shape, jt.basis, grid[i], 1, kOrders, d);
+    trajectory.derivatives(joint, grid[i], 1, kOrders, d);
     for (int k = 0; k < kOrders; ++k) {
       values[k][i] = d[k];
     }
@@ -89,6 +88,16 @@ JointExtrema locate_extrema(const Trajectory& trajectory, int joint, const std::
       list.push_back({t, trajectory.derivative(joint, k, t)});
     }
     list.push_back({end, trajectory.derivative(joint, k, end)});
+    if (k > trajectory.continuity()) {
+      // A jump is an extremum the next derivative cannot reveal: take both sides.
+      const double before = 1e-9 * std::max(1.0, end);
+      const std::vector<double> breaks = trajectory.breakpoint_times();
+      for (std::size_t b = 1; b + 1 < breaks.size(); ++b) {
+        list.push_back({breaks[b] - before, trajectory.derivative(joint, k, breaks[b] - before)});
+        list.push_back({breaks[b], trajectory.derivative(joint, k, breaks[b])});
+      }
+      std::sort(list.begin(), list.end(), [](const Extremum& a, const Extremum& b) { return a.time < b.time; });
+    }
   }
   return result;
 }
@@ -157,23 +166,29 @@ const QuadratureRule& gauss_legendre_rule(int n) {
   return it->second;
 }
 
-JointExtrema joint_extrema(const Trajectory& trajectory, int joint, const AnalysisOptions& options) {
+JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options) {
   return locate_extrema(trajectory, joint, analysis_grid(trajectory, options.samples_per_interval));
 }
 
 Metrics analyze(const Trajectory& trajectory, const AnalysisOptions& options) {
+  Metrics metrics = analyze(static_cast<const Profiles&>(trajectory), options);
+  for (std::size_t j = 0; j < metrics.joints.size(); ++j) {
+    metrics.joints[j].sigma = trajectory.joints[j].sigma;
+    metrics.joints[j].condition = trajectory.joints[j].condition;
+  }
+  return metrics;
+}
+
+Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options) {
   Metrics metrics;
   metrics.duration = trajectory.duration();
   const double duration = metrics.duration;
   const std::vector<double> grid = analysis_grid(trajectory, options.samples_per_interval);
   const int pieces = std::max(options.quadrature_pieces, 1);
   for (int joint = 0; joint < trajectory.joint_count(); ++joint) {
-    const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
     const JointExtrema found = locate_extrema(trajectory, joint, grid);
     JointMetrics m;
-    m.name = jt.name;
-    m.sigma = jt.sigma;
-    m.condition = jt.condition;
+    m.name = std::string(trajectory.joint_name(joint));
     m.position = peak_of(found.of_order[0]);
     m.velocity = peak_of(found.of_order[1]);
     m.acceleration = peak_of(found.of_order[2]);
@@ -183,9 +198,10 @@ Metrics analyze(const Trajectory& trajectory, const AnalysisOptions& options) {
     m.jerk_mean = total_variation(found.of_order[2]) / duration;
 
     double jerk_squared = 0.0;
-    for (std::size_t i = 0; i + 1 < trajectory.knots.size(); ++i) {
-      const double a = trajectory.knots[i];
-      const double piece = (trajectory.knots[i + 1] - a) / pieces;
+    const std::vector<double>& knots = trajectory.knot_times();
+    for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
+      const double a = knots[i];
+      const double piece = (knots[i + 1] - a) / pieces;
       for (int p = 0; p < pieces; ++p) {
         jerk_squared += integrate_gauss_legendre(a + p * piece, a + (p + 1) * piece, 8, [&](double t) {
           const double jerk = trajectory.derivative(joint, 3, t);

@@ -237,11 +237,9 @@ Result<JointTrajectory> solve_joint(const System& system, const Eigen::MatrixXd&
 
 }  // namespace
 
-double Trajectory::derivative(int joint, int order, double t) const {
+void Trajectory::derivatives(int joint, double t, int first, int count, double* out) const {
   const JointTrajectory& jt = joints[static_cast<std::size_t>(joint)];
-  double value = 0.0;
-  evaluate_basis<double>(jt.shape(kernel), jt.basis, t, order, 1, &value);
-  return value;
+  evaluate_basis<double>(jt.shape(kernel), jt.basis, t, first, count, out);
 }
 
 State Trajectory::at_time(double t) const {

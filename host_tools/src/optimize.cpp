@@ -75,6 +75,15 @@ std::optional<Error> hopeless(const Task& task) {
   return std::nullopt;
 }
 
+// The constraint rows of one joint and derivative: its largest local extrema (the
+// largest repeated when there are fewer), each to be held to |value| / limit − 1 ≤ 0.
+std::vector<Extremum> largest_extrema(std::vector<Extremum> extrema, int count) {
+  std::sort(extrema.begin(), extrema.end(),
+            [](const Extremum& a, const Extremum& b) { return std::abs(a.value) > std::abs(b.value); });
+  extrema.resize(static_cast<std::size_t>(count), extrema.empty() ? Extremum{} : extrema.back());
+  return extrema;
+}
+
 // The objective and constraints at one point, with their gradients, computed together
 // (NLopt asks for them separately at the same point).
 class Problem {
@@ -145,12 +154,8 @@ class Problem {
       // Peak constraints: |extremum| / limit − 1 ≤ 0 for the largest few extrema.
       const JointExtrema found = joint_extrema(trajectory, j, options_.analysis);
       for (int k = 1; k <= 3; ++k) {
-        std::vector<Extremum> peaks = found.of_order[k];
-        std::sort(peaks.begin(), peaks.end(),
-                  [](const Extremum& a, const Extremum& b) { return std::abs(a.value) > std::abs(b.value); });
         const double limit = limit_of(*task_.limits, j, k);
-        for (int p = 0; p < options_.peaks_per_constraint; ++p, ++row) {
-          const Extremum& e = peaks[std::min(static_cast<std::size_t>(p), peaks.size() - 1)];
+        for (const Extremum& e : largest_extrema(found.of_order[k], options_.peaks_per_constraint)) {
           constraint_values_[row] = std::abs(e.value) / limit - 1.0;
           const double scale = (e.value >= 0.0 ? 1.0 : -1.0) / limit;
           parameter_gradient(trajectory, sensitivity, j, k, e.time, gradient.data());
@@ -159,6 +164,7 @@ class Problem {
           double* out = &constraint_gradient_[row * n];
           for (int l = 0; l < intervals_; ++l) out[l] = scale * (gradient[static_cast<std::size_t>(l)] + end_slope);
           out[sigma_column] = scale * gradient[static_cast<std::size_t>(intervals_)];
+          ++row;
         }
       }
 
@@ -244,7 +250,197 @@ std::string describe(nlopt::result result) {
   }
 }
 
+// The same problem for a representation without analytic gradients (the spline
+// baselines): the variables are the intervals only, gradients central differences.
+class IntervalProblem {
+ public:
+  IntervalProblem(const Task& task, const Objective& objective, const OptimizeOptions& options,
+                  const IntervalBuilder& build)
+      : task_(task), objective_(objective), options_(options), build_(build) {}
+
+  int variables() const { return task_.knot_count() - 1; }
+  int constraints() const { return task_.joint_count() * 3 * options_.peaks_per_constraint; }
+  int evaluations() const { return evaluations_; }
+
+  double objective(const double* x, double* gradient) {
+    evaluate(x);
+    if (gradient != nullptr) std::copy(objective_gradient_.begin(), objective_gradient_.end(), gradient);
+    return value_.objective;
+  }
+  void constraint_values(const double* x, double* result, double* gradient) {
+    evaluate(x);
+    std::copy(value_.constraints.begin(), value_.constraints.end(), result);
+    if (gradient != nullptr) std::copy(jacobian_.begin(), jacobian_.end(), gradient);
+  }
+
+ private:
+  struct Values {
+    double objective = 0.0;
+    std::vector<double> constraints;
+  };
+
+  Values values_at(const std::vector<double>& intervals) {
+    ++evaluations_;
+    Values v;
+    v.constraints.assign(static_cast<std::size_t>(constraints()), 1e3);
+    const Result<std::unique_ptr<Profiles>> built = build_(intervals);
+    if (!built) {
+      v.objective = 1e10;
+      return v;
+    }
+    const Profiles& profiles = **built;
+    const double duration = profiles.duration();
+    const double jerk_index = analyze(profiles, options_.analysis).jerk_index;
+    v.objective = objective_.mode == Objective::Mode::total_time ? jerk_index
+                  : objective_.mode == Objective::Mode::min_time
+                      ? duration
+                      : objective_.time_weight * duration + objective_.jerk_weight * jerk_index;
+    std::size_t row = 0;
+    for (int j = 0; j < profiles.joint_count(); ++j) {
+      const JointExtrema found = joint_extrema(profiles, j, options_.analysis);
+      for (int k = 1; k <= 3; ++k) {
+        const double limit = limit_of(*task_.limits, j, k);
+        for (const Extremum& e : largest_extrema(found.of_order[k], options_.peaks_per_constraint)) {
+          v.constraints[row++] = std::abs(e.value) / limit - 1.0;
+        }
+      }
+    }
+    return v;
+  }
+
+  void evaluate(const double* x) {
+    const auto n = static_cast<std::size_t>(variables());
+    if (!last_x_.empty() && std::equal(last_x_.begin(), last_x_.end(), x)) return;
+    last_x_.assign(x, x + n);
+    value_ = values_at(last_x_);
+    objective_gradient_.assign(n, 0.0);
+    jacobian_.assign(value_.constraints.size() * n, 0.0);
+    for (std::size_t p = 0; p < n; ++p) {
+      const double step = 1e-6 * std::max(1.0, last_x_[p]);
+      std::vector<double> up = last_x_;
+      std::vector<double> down = last_x_;
+      up[p] += step;
+      down[p] -= step;
+      const Values plus = values_at(up);
+      const Values minus = values_at(down);
+      objective_gradient_[p] = (plus.objective - minus.objective) / (2 * step);
+      for (std::size_t c = 0; c < value_.constraints.size(); ++c) {
+        jacobian_[c * n + p] = (plus.constraints[c] - minus.constraints[c]) / (2 * step);
+      }
+    }
+  }
+
+  const Task& task_;
+  Objective objective_;
+  OptimizeOptions options_;
+  const IntervalBuilder& build_;
+  int evaluations_ = 0;
+  std::vector<double> last_x_;
+  Values value_;
+  std::vector<double> objective_gradient_;
+  std::vector<double> jacobian_;
+};
+
+struct Solved {
+  std::string status;
+  double objective = 0.0;
+  int iterations = 0;
+};
+
+// SLSQP on any problem that gives objective(x, gradient) and constraint_values(x,
+// result, jacobian); x holds the start and receives the solution.
+template <typename P>
+Solved run_slsqp(P& problem, const Objective& objective, const OptimizeOptions& options, std::vector<double>& x,
+                 const std::vector<double>& lower, const std::vector<double>& upper, std::size_t interval_count) {
+  const auto variables = static_cast<unsigned>(x.size());
+  nlopt::opt solver(nlopt::LD_SLSQP, variables);
+  solver.set_lower_bounds(lower);
+  solver.set_upper_bounds(upper);
+  solver.set_min_objective(
+      [](unsigned, const double* point, double* gradient, void* data) {
+        return static_cast<P*>(data)->objective(point, gradient);
+      },
+      &problem);
+  solver.add_inequality_mconstraint(
+      [](unsigned, double* result, unsigned, const double* point, double* gradient, void* data) {
+        static_cast<P*>(data)->constraint_values(point, result, gradient);
+      },
+      &problem, std::vector<double>(static_cast<std::size_t>(problem.constraints()), 1e-9));
+  struct TotalTime {
+    double value;
+    unsigned intervals;
+  } total_time{objective.total_time, static_cast<unsigned>(interval_count)};
+  if (objective.mode == Objective::Mode::total_time) {
+    solver.add_equality_constraint(
+        [](unsigned n, const double* point, double* gradient, void* data) {
+          const auto* t = static_cast<const TotalTime*>(data);
+          if (gradient != nullptr) {
+            for (unsigned p = 0; p < n; ++p) gradient[p] = p < t->intervals ? 1.0 : 0.0;
+          }
+          return std::accumulate(point, point + t->intervals, 0.0) - t->value;
+        },
+        &total_time, 1e-9);
+  }
+  solver.set_ftol_rel(options.relative_tolerance);
+  solver.set_xtol_rel(options.relative_tolerance);
+  solver.set_maxeval(options.max_evaluations);
+
+  Solved solved;
+  try {
+    solved.status = describe(solver.optimize(x, solved.objective));
+  } catch (const nlopt::roundoff_limited&) {
+    solved.status = describe(nlopt::ROUNDOFF_LIMITED);
+  } catch (const std::exception& error) {
+    solved.status = std::string("failed: ") + error.what();
+  }
+  solved.iterations = solver.get_numevals();
+  return solved;
+}
+
 }  // namespace
+
+Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective& objective, const IntervalBuilder& build,
+                                              const OptimizeOptions& options) {
+  const auto started = std::chrono::steady_clock::now();
+  if (!task.limits) {
+    return Error{task.source + ": limits: missing; the planner needs velocity, acceleration and jerk limits"};
+  }
+  if (auto error = hopeless(task)) return *error;
+  Result<Candidate> start = options.start ? Result<Candidate>(*options.start) : feasible_start(task);
+  if (!start) return start.error();
+  std::vector<double> x = start->intervals;
+  if (objective.mode == Objective::Mode::total_time) {
+    const double factor = objective.total_time / std::accumulate(x.begin(), x.end(), 0.0);
+    for (double& h : x) h *= factor;
+  }
+  std::vector<double> lower(x.size());
+  std::vector<double> upper(x.size());
+  for (std::size_t p = 0; p < x.size(); ++p) {
+    lower[p] = std::min(task.bounds.interval.first, x[p]);
+    upper[p] = std::max(task.bounds.interval.second, x[p]);
+  }
+  IntervalProblem problem(task, objective, options, build);
+  const Solved solved = run_slsqp(problem, objective, options, x, lower, upper, x.size());
+
+  Result<std::unique_ptr<Profiles>> built = build(x);
+  if (!built) return built.error();
+  const Utilisation worst = worst_utilisation(task, analyze(**built));
+  if (worst.ratio() > 1.0 + 1e-6) {
+    return Error{"infeasible: the optimiser (" + solved.status + ") ended with joint " +
+                 task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
+                 " at " + format_number(worst.peak) + ", above its limit " + format_number(worst.limit)};
+  }
+  OptimizedIntervals result;
+  result.intervals = x;
+  result.trajectory = std::move(built).value();
+  result.report.method = "slsqp (finite differences)";
+  result.report.status = solved.status;
+  result.report.evaluations = problem.evaluations();
+  result.report.iterations = solved.iterations;
+  result.report.objective = solved.objective;
+  result.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return result;
+}
 
 ProblemPoint evaluate_problem(const Task& task, const Objective& objective, const OptimizeOptions& options,
                               const std::vector<double>& x) {
@@ -352,48 +548,8 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
     upper[p] = std::max(range.second, x[p]);
   }
 
-  nlopt::opt solver(nlopt::LD_SLSQP, variables);
-  solver.set_lower_bounds(lower);
-  solver.set_upper_bounds(upper);
-  solver.set_min_objective(
-      [](unsigned, const double* point, double* gradient, void* data) {
-        return static_cast<Problem*>(data)->objective(point, gradient);
-      },
-      &problem);
-  solver.add_inequality_mconstraint(
-      [](unsigned, double* result, unsigned, const double* point, double* gradient, void* data) {
-        static_cast<Problem*>(data)->constraint_values(point, result, gradient);
-      },
-      &problem, std::vector<double>(static_cast<std::size_t>(problem.constraints()), 1e-9));
-  struct TotalTime {
-    double value;
-    unsigned intervals;
-  } total_time{objective.total_time, static_cast<unsigned>(initial.intervals.size())};
-  if (objective.mode == Objective::Mode::total_time) {
-    solver.add_equality_constraint(
-        [](unsigned n, const double* point, double* gradient, void* data) {
-          const auto* t = static_cast<const TotalTime*>(data);
-          if (gradient != nullptr) {
-            for (unsigned p = 0; p < n; ++p) gradient[p] = p < t->intervals ? 1.0 : 0.0;
-          }
-          return std::accumulate(point, point + t->intervals, 0.0) - t->value;
-        },
-        &total_time, 1e-9);
-  }
-  solver.set_ftol_rel(options.relative_tolerance);
-  solver.set_xtol_rel(options.relative_tolerance);
-  solver.set_maxeval(options.max_evaluations);
-
-  double best = 0.0;
-  std::string status;
-  try {
-    status = describe(solver.optimize(x, best));
-  } catch (const nlopt::roundoff_limited&) {
-    status = describe(nlopt::ROUNDOFF_LIMITED);
-  } catch (const std::exception& error) {
-    status = std::string("failed: ") + error.what();
-  }
-
+  const Solved solved = run_slsqp(problem, objective, options, x, lower, upper, initial.intervals.size());
+  const std::string& status = solved.status;
   Optimized result;
   result.parameters = Problem::candidate(task, x.data());
   Result<Trajectory> trajectory = interpolate(problem_for(task, result.parameters));
@@ -410,8 +566,8 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
   result.report.method = "slsqp";
   result.report.status = status;
   result.report.evaluations = problem.evaluations();
-  result.report.iterations = solver.get_numevals();
-  result.report.objective = best;
+  result.report.iterations = solved.iterations;
+  result.report.objective = solved.objective;
   result.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return result;
 }

@@ -56,8 +56,10 @@ inline constexpr int kHighestAnalysedOrder = 3;  // jerk
 struct JointExtrema {
   std::vector<Extremum> of_order[kHighestAnalysedOrder + 1];
 };
-JointExtrema joint_extrema(const Trajectory& trajectory, int joint, const AnalysisOptions& options = {});
+JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options = {});
 
+Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options = {});
+// The same, with each joint's sigma and condition estimate filled in.
 Metrics analyze(const Trajectory& trajectory, const AnalysisOptions& options = {});
 
 // n-point Gauss–Legendre nodes and weights on [−1, 1], computed once per n.

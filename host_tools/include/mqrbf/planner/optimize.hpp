@@ -9,6 +9,8 @@
 // analytic gradients of everything through the linear solve.
 
 #include <cmath>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -59,6 +61,17 @@ double stretch_to_limits(const Task& task, const Metrics& metrics);
 void stretch(Candidate& candidate, double factor);
 
 Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options = {});
+
+// The same problem for trajectories without analytic gradients (the spline
+// baselines): only the intervals vary, and SLSQP gets central differences.
+using IntervalBuilder = std::function<Result<std::unique_ptr<Profiles>>(const std::vector<double>& intervals)>;
+struct OptimizedIntervals {
+  std::vector<double> intervals;
+  std::unique_ptr<Profiles> trajectory;
+  SolverReport report;
+};
+Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective& objective, const IntervalBuilder& build,
+                                              const OptimizeOptions& options = {});
 
 // The optimiser's view of one point x = (h_1 … h_{m−1}, σ_1 … σ_n), for tests and
 // diagnostics: the objective and its gradient, the constraints (≤ 0 is feasible) and

@@ -11,6 +11,7 @@
 
 #include "mqrbf/basis.hpp"
 #include "mqrbf/kernel.hpp"
+#include "mqrbf/planner/profiles.hpp"
 #include "mqrbf/planner/result.hpp"
 #include "mqrbf/planner/task.hpp"
 
@@ -30,18 +31,18 @@ struct State {
   Eigen::VectorXd q, v, a, j;
 };
 
-struct Trajectory {
+struct Trajectory final : Profiles {
   KernelType kernel = KernelType::multiquadric;
   Form form = Form::hermite;
   Units units = Units::deg;
   std::vector<double> knots;  // x_1 = 0 < x_2 < … < x_m
   std::vector<JointTrajectory> joints;
 
-  double duration() const { return knots.empty() ? 0.0 : knots.back(); }
-  int joint_count() const { return static_cast<int>(joints.size()); }
-
-  // q^(order)(t) of one joint, order 0 … 5, for t inside [0, T]; no clamping.
-  double derivative(int joint, int order, double t) const;
+  int joint_count() const override { return static_cast<int>(joints.size()); }
+  std::string_view joint_name(int joint) const override { return joints[static_cast<std::size_t>(joint)].name; }
+  const std::vector<double>& knot_times() const override { return knots; }
+  // Inside [0, T] as the basis gives it, no clamping (at_time holds the end state).
+  void derivatives(int joint, double t, int first, int count, double* out) const override;
   // q, q', q'', q''' of every joint; outside [0, T] the end state is held
   // (position of the nearest end, zero derivatives).
   State at_time(double t) const;
