@@ -13,6 +13,8 @@ packages=(
   libbenchmark-dev                        # benchmarks
   libnlopt-cxx-dev                        # SLSQP
   libpagmo-dev                            # NSGA-II
+  qemu-system-x86 busybox-static cpio     # the vcan test VM (scripts/run-in-vcan-vm.sh)
+  can-utils iproute2                      # candump, ip and tc in the vcan tests
 )
 
 missing=()

@@ -24,3 +24,6 @@ target_compile_definitions(mqrbf_cli_tests PRIVATE
 add_dependencies(mqrbf_cli_tests mqrbf)
 mqrbf_set_warnings(mqrbf_cli_tests)
 gtest_discover_tests(mqrbf_cli_tests DISCOVERY_TIMEOUT 60)
+
+# The HAL: CanBus and Clock doubles, SocketCAN on vcan0 (label `vcan`).
+add_subdirectory(hal)
