@@ -2,3 +2,9 @@ add_executable(mqrbf_bench_interpolation interpolation_bench.cpp)
 target_link_libraries(mqrbf_bench_interpolation PRIVATE mqrbf::planner benchmark::benchmark)
 target_compile_definitions(mqrbf_bench_interpolation PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mqrbf_set_warnings(mqrbf_bench_interpolation)
+
+# SLSQP solves and the NSGA-II front on the PUMA task.
+add_executable(mqrbf_bench_planning planning_bench.cpp)
+target_link_libraries(mqrbf_bench_planning PRIVATE mqrbf::planner benchmark::benchmark)
+target_compile_definitions(mqrbf_bench_planning PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mqrbf_set_warnings(mqrbf_bench_planning)

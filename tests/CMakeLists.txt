@@ -6,6 +6,7 @@ add_executable(mqrbf_tests
   kernel_test.cpp
   optimize_test.cpp
   paper_tables_test.cpp
+  pareto_test.cpp
   plan_file_test.cpp
   sensitivity_test.cpp
   splines_test.cpp

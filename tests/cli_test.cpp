@@ -141,4 +141,46 @@ TEST_F(Cli, IllConditionedSystemIsRejectedWithExitOne) {
   EXPECT_NE(r.err.find("joint q1"), std::string::npos) << r.err;
 }
 
+TEST_F(Cli, PlanWritesAPlanThatMeetsTheLimits) {
+  const fs::path plan = dir_ / "puma.plan.json";
+  const Outcome r = run("plan " + example("puma560.yaml") + " --total-time 9.0971 -o " + plan.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  const nlohmann::json json = nlohmann::json::parse(slurp(plan));
+  EXPECT_NEAR(json.at("T").get<double>(), 9.0971, 1e-6);
+  EXPECT_LE(json.at("metrics").at("JM").get<double>(), 173.5);
+  EXPECT_EQ(json.at("solver").at("method"), "slsqp");
+  for (std::size_t j = 0; j < 6; ++j) {
+    EXPECT_LE(json["metrics"]["joints"][j]["j_max"].get<double>(), json["limits"]["jerk"][j].get<double>() * (1 + 1e-6));
+  }
+}
+
+TEST_F(Cli, PlanBadInput) {
+  const std::string task = example("puma560.yaml");
+  expect_bad_input(run("plan " + task + " --total-time 9 --min-time"), "exclude");
+  expect_bad_input(run("plan " + task + " --total-time -3"), "--total-time");
+  expect_bad_input(run("plan " + task + " --weights 1"), "--weights");
+  expect_bad_input(run("plan " + task + " --front nowhere.csv --front-time 9"), "nowhere.csv");
+  expect_bad_input(run("plan " + task + " --front-time 9"), "--front");
+  const fs::path open = write("open.yaml", "units: deg\njoints: [a]\nwaypoints:\n  - [0]\n  - [1]\n");
+  expect_bad_input(run("plan " + open.string() + " --min-time"), "limits");
+}
+
+TEST_F(Cli, PlanInfeasibleTaskExitsOneNamingJointAndQuantity) {
+  const fs::path task = write("zero.yaml",
+                              "units: deg\njoints: [a, b]\nlimits:\n  velocity: [10, 10]\n  acceleration: [10, 0]\n"
+                              "  jerk: [10, 10]\nwaypoints:\n  - [0, 0]\n  - [10, 10]\n");
+  const Outcome r = run("plan " + task.string() + " --min-time");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_NE(r.err.find("joint b acceleration"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, CompareAndParetoBadInput) {
+  expect_bad_input(run("compare " + example("puma560.yaml")), "--total-time");
+  expect_bad_input(run("compare " + example("single_link.yaml") + " --total-time 9"), "limits");
+  expect_bad_input(run("pareto " + example("puma560.yaml") + " --population 10"), "--population");
+  expect_bad_input(run("pareto " + example("single_link.yaml")), "limits");
+}
+
 }  // namespace

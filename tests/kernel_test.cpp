@@ -53,9 +53,9 @@ TEST(Kernel, EveryOrderIsTheDerivativeOfTheOrderBelow) {
     for (double sigma : {0.5, 1.0, 1.8}) {
       const KernelShape<double> shape = make_kernel_shape(type, sigma);
       for (double r : {-2.5, -0.6, 0.0, 0.25, 1.1, 3.7}) {
-        double d[kMaxKernelDerivative + 1];
-        double up[kMaxKernelDerivative + 1];
-        double down[kMaxKernelDerivative + 1];
+        double d[kMaxKernelDerivative + 1]{};
+        double up[kMaxKernelDerivative + 1]{};
+        double down[kMaxKernelDerivative + 1]{};
         kernel_derivatives(shape, r, kMaxKernelDerivative + 1, d);
         kernel_derivatives(shape, r + step, kMaxKernelDerivative + 1, up);
         kernel_derivatives(shape, r - step, kMaxKernelDerivative + 1, down);
@@ -74,8 +74,8 @@ TEST(Kernel, EveryOrderIsTheDerivativeOfTheOrderBelow) {
 TEST(Kernel, DerivativesHaveTheParityOfTheirOrder) {
   for (KernelType type : kAllKernels) {
     const KernelShape<double> shape = make_kernel_shape(type, 1.2);
-    double plus[kMaxKernelDerivative + 1];
-    double minus[kMaxKernelDerivative + 1];
+    double plus[kMaxKernelDerivative + 1]{};
+    double minus[kMaxKernelDerivative + 1]{};
     kernel_derivatives(shape, 0.9, kMaxKernelDerivative + 1, plus);
     kernel_derivatives(shape, -0.9, kMaxKernelDerivative + 1, minus);
     for (int k = 0; k <= kMaxKernelDerivative; ++k) {

@@ -1,4 +1,8 @@
+#include <algorithm>
+#include <cmath>
+#include <fstream>
 #include <iostream>
+#include <sstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -6,6 +10,7 @@
 
 #include "commands.hpp"
 #include "mqrbf/planner/optimize.hpp"
+#include "mqrbf/planner/pareto.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/trajectory.hpp"
 #include "task_options.hpp"
@@ -20,6 +25,8 @@ struct PlanOptions {
   std::optional<double> total_time;
   std::vector<double> weights;
   bool min_time = false;
+  std::string front;  // pick a point of an NSGA-II front instead of optimising
+  std::optional<double> front_time;
   int max_evaluations = planner::OptimizeOptions{}.max_evaluations;
   std::string output;
   bool quiet = false;
@@ -28,8 +35,9 @@ struct PlanOptions {
 // Command-line modes override the task's objective; at most one may be given.
 std::optional<std::string> choose_objective(const PlanOptions& options, planner::Objective& objective) {
   const int modes = (options.total_time ? 1 : 0) + (options.weights.empty() ? 0 : 1) + (options.min_time ? 1 : 0) +
-                    (options.as_given ? 1 : 0);
-  if (modes > 1) return "--as-given, --total-time, --weights and --min-time exclude one another";
+                    (options.as_given ? 1 : 0) + (options.front.empty() ? 0 : 1);
+  if (modes > 1) return "--as-given, --front, --total-time, --weights and --min-time exclude one another";
+  if (options.front.empty() != !options.front_time) return "--front and --front-time go together";
   if (options.total_time) {
     if (!(*options.total_time > 0.0)) return "--total-time: must be positive";
     objective = {planner::Objective::Mode::total_time, 0.0, 1.0, *options.total_time};
@@ -56,7 +64,26 @@ int run(const PlanOptions& options) {
   }
 
   std::optional<planner::Plan> plan;
-  if (options.as_given) {
+  if (!options.front.empty()) {
+    std::ifstream in(options.front);
+    if (!in) return report_error(options.front + ": cannot open file", kExitBadInput);
+    std::stringstream text;
+    text << in.rdbuf();
+    const planner::Result<std::vector<planner::FrontPoint>> front =
+        planner::parse_front_csv(text.str(), options.front, *task);
+    if (!front) return report_error(front.error().message, kExitBadInput);
+    const planner::FrontPoint& point = *std::min_element(front->begin(), front->end(), [&](const auto& a, const auto& b) {
+      return std::abs(a.duration - *options.front_time) < std::abs(b.duration - *options.front_time);
+    });
+    task->intervals = point.parameters.intervals;
+    task->sigma = point.parameters.sigma;
+    planner::Result<planner::Trajectory> trajectory = planner::interpolate(*task);
+    if (!trajectory) return report_error(task->source + ": " + trajectory.error().message, kExitRejected);
+    planner::SolverReport report;
+    report.method = "nsga2";
+    report.status = "front point nearest T = " + std::to_string(*options.front_time) + " s";
+    plan = planner::make_plan(*task, std::move(trajectory).value(), report);
+  } else if (options.as_given) {
     if (task->intervals.empty()) {
       return report_error(task->source + ": intervals: missing; --as-given needs h_1 … h_" +
                               std::to_string(task->knot_count() - 1) + " in the task or with --intervals",
@@ -115,6 +142,8 @@ Runner add_plan_command(CLI::App& app) {
   command->add_option("--total-time", options->total_time, "Minimise JM with the total time T fixed (seconds)");
   command->add_option("--weights", options->weights, "Minimise K_T*T + K_J*JM, given as K_T,K_J")->delimiter(',');
   command->add_flag("--min-time", options->min_time, "The shortest T that meets every limit");
+  command->add_option("--front", options->front, "Take the parameters from a front written by mqrbf pareto ...");
+  command->add_option("--front-time", options->front_time, "... at the front point whose T is nearest this");
   command->add_flag("--as-given", options->as_given, "Use the task's intervals and sigma as they are (no optimisation)");
   command->add_option("--max-evaluations", options->max_evaluations, "SLSQP evaluation budget")
       ->check(CLI::PositiveNumber);
