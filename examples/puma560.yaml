@@ -18,3 +18,4 @@ boundary:                       # Section 6: null velocity, acceleration and jer
   start: {velocity: 0, acceleration: 0, jerk: 0}
   end:   {velocity: 0, acceleration: 0, jerk: 0}
 interpolation: {kernel: mq, form: hermite, delta: 0.02}   # --form paper reproduces Table 6
+objective: {total_time: 9.0971}    # Section 6.1: the paper compares methods at T = 9.0971 s
