@@ -1,11 +1,9 @@
 // Building a 6-joint PUMA trajectory (m = 4) in both forms, and evaluating q, q', q'',
 // q''' of all joints at one time. The paper's MATLAB build took 6.61 ms.
 //   build/bin/mqrbf_bench_interpolation
-#include <cstdlib>
-#include <iostream>
-#include <string>
-
 #include <benchmark/benchmark.h>
+
+#include "bench_support.hpp"
 
 #include "mqrbf/planner/analysis.hpp"
 #include "mqrbf/planner/task.hpp"
@@ -15,15 +13,7 @@ namespace {
 
 using namespace mqrbf::planner;
 
-Task puma(Form form) {
-  Result<Task> task = load_task(std::string(MQRBF_SOURCE_DIR) + "/examples/puma560.yaml");
-  if (!task) {
-    std::cerr << task.error().message << "\n";
-    std::exit(2);
-  }
-  task->interpolation.form = form;
-  return std::move(task).value();
-}
+using mqrbf::bench::puma;
 
 void BuildTrajectory(benchmark::State& state, Form form) {
   const Task task = puma(form);

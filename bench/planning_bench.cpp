@@ -2,11 +2,9 @@
 // front with the paper's settings. A Python/SciPy SLSQP with sampled constraints and
 // numerical gradients takes about a second on this machine.
 //   build/bin/mqrbf_bench_planning
-#include <cstdlib>
-#include <iostream>
-#include <string>
-
 #include <benchmark/benchmark.h>
+
+#include "bench_support.hpp"
 
 #include "mqrbf/planner/optimize.hpp"
 #include "mqrbf/planner/pareto.hpp"
@@ -15,15 +13,7 @@ namespace {
 
 using namespace mqrbf::planner;
 
-Task puma(Form form) {
-  Result<Task> task = load_task(std::string(MQRBF_SOURCE_DIR) + "/examples/puma560.yaml");
-  if (!task) {
-    std::cerr << task.error().message << "\n";
-    std::exit(2);
-  }
-  task->interpolation.form = form;
-  return std::move(task).value();
-}
+using mqrbf::bench::puma;
 
 void Solve(benchmark::State& state, Form form, Objective objective) {
   const Task task = puma(form);

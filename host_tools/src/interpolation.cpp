@@ -338,15 +338,20 @@ Result<Trajectory> interpolate(const Task& task) {
   if (task.intervals.empty()) {
     return Error{task.source + ": intervals: missing; the task gives no time intervals"};
   }
+  return interpolate(interpolation_problem(task, task.intervals, task.sigma));
+}
+
+InterpolationProblem interpolation_problem(const Task& task, std::span<const double> intervals,
+                                           std::span<const double> sigma) {
   InterpolationProblem problem;
   problem.waypoints = &task.waypoints;
-  problem.intervals = task.intervals;
-  problem.sigma = task.sigma;
+  problem.intervals = intervals;
+  problem.sigma = sigma;
   problem.boundary = &task.boundary;
   problem.settings = task.interpolation;
   problem.joint_names = task.joints;
   problem.units = task.units;
-  return interpolate(problem);
+  return problem;
 }
 
 }  // namespace mqrbf::planner

@@ -41,15 +41,7 @@ std::string format_number(double value) {
 }
 
 InterpolationProblem problem_for(const Task& task, const Candidate& candidate) {
-  InterpolationProblem problem;
-  problem.waypoints = &task.waypoints;
-  problem.intervals = candidate.intervals;
-  problem.sigma = candidate.sigma;
-  problem.boundary = &task.boundary;
-  problem.settings = task.interpolation;
-  problem.joint_names = task.joints;
-  problem.units = task.units;
-  return problem;
+  return interpolation_problem(task, candidate.intervals, candidate.sigma);
 }
 
 // Limits that no stretching in time can meet.

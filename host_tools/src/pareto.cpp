@@ -31,10 +31,7 @@ Candidate split(const Task& task, const std::vector<double>& x) {
 }
 
 std::optional<Metrics> metrics_of(const Task& task, const Candidate& c, const AnalysisOptions& options) {
-  Task at = task;
-  at.intervals = c.intervals;
-  at.sigma = c.sigma;
-  const Result<Trajectory> trajectory = interpolate(at);
+  const Result<Trajectory> trajectory = interpolate(interpolation_problem(task, c.intervals, c.sigma));
   if (!trajectory) return std::nullopt;
   return analyze(*trajectory, options);
 }

@@ -80,6 +80,11 @@ Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<
 void parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
                         double t, double* out);
 
+// The task's waypoints, boundary conditions and settings with these parameters; the
+// task must outlive the problem.
+InterpolationProblem interpolation_problem(const Task& task, std::span<const double> intervals,
+                                           std::span<const double> sigma);
+
 // The task's own parameters; fails if the task gives no intervals.
 Result<Trajectory> interpolate(const Task& task);
 
