@@ -389,6 +389,16 @@ Solved run_slsqp(P& problem, const Objective& objective, const OptimizeOptions& 
   return solved;
 }
 
+// A result is returned only if the full analysis (not the optimiser's coarser one)
+// finds every limit held.
+std::optional<Error> limits_broken(const Task& task, const Metrics& metrics, const std::string& status) {
+  const Utilisation worst = worst_utilisation(task, metrics);
+  if (worst.ratio() <= 1.0 + 1e-6) return std::nullopt;
+  return Error{"infeasible: the optimiser (" + status + ") ended with joint " +
+               task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
+               " at " + format_number(worst.peak) + ", above its limit " + format_number(worst.limit)};
+}
+
 }  // namespace
 
 Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective& objective, const IntervalBuilder& build,
@@ -416,12 +426,7 @@ Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective&
 
   Result<std::unique_ptr<Profiles>> built = build(x);
   if (!built) return built.error();
-  const Utilisation worst = worst_utilisation(task, analyze(**built));
-  if (worst.ratio() > 1.0 + 1e-6) {
-    return Error{"infeasible: the optimiser (" + solved.status + ") ended with joint " +
-                 task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
-                 " at " + format_number(worst.peak) + ", above its limit " + format_number(worst.limit)};
-  }
+  if (auto broken = limits_broken(task, analyze(**built), solved.status)) return *broken;
   OptimizedIntervals result;
   result.intervals = x;
   result.trajectory = std::move(built).value();
@@ -549,12 +554,7 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
   result.trajectory = std::move(trajectory).value();
   // Verify with the full analysis, not the optimiser's coarser one.
   const Metrics metrics = analyze(result.trajectory);
-  const Utilisation worst = worst_utilisation(task, metrics);
-  if (worst.ratio() > 1.0 + 1e-6) {
-    return Error{"infeasible: the optimiser (" + status + ") ended with joint " +
-                 task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
-                 " at " + format_number(worst.peak) + ", above its limit " + format_number(worst.limit)};
-  }
+  if (auto broken = limits_broken(task, metrics, status)) return *broken;
   result.report.method = "slsqp";
   result.report.status = status;
   result.report.evaluations = problem.evaluations();
