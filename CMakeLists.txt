@@ -13,6 +13,15 @@ include(Sanitizers)
 # Executables land in build/bin so that the tool is always build/bin/mqrbf.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 
+# A cross build (the cortex-m4f preset) builds only what runs on the controller:
+# firmware/ and its example image. The host dependencies below are not needed there.
+if(CMAKE_CROSSCOMPILING)
+  add_subdirectory(firmware)
+  add_subdirectory(hal)  # the CanBus/Clock interfaces and doubles, checked to build for the target
+  add_subdirectory(firmware/examples)
+  return()
+endif()
+
 option(MQRBF_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MQRBF_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
@@ -35,6 +44,8 @@ endif()
 add_subdirectory(firmware)
 add_subdirectory(hal)
 add_subdirectory(host_tools)
+add_subdirectory(examples/api)  # planning from C++ code, no task file
+include(cmake/Install.cmake)     # cmake --install: headers, libraries, tool, find_package(mqrbf)
 
 if(MQRBF_BUILD_TESTS)
   enable_testing()

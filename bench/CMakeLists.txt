@@ -3,6 +3,12 @@ target_link_libraries(mqrbf_bench_interpolation PRIVATE mqrbf::planner benchmark
 target_compile_definitions(mqrbf_bench_interpolation PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mqrbf_set_warnings(mqrbf_bench_interpolation)
 
+# The controller's evaluator, ns per 6-joint sample in each number format.
+add_executable(mqrbf_bench_evaluator evaluator_bench.cpp)
+target_link_libraries(mqrbf_bench_evaluator PRIVATE mqrbf::export benchmark::benchmark)
+target_compile_definitions(mqrbf_bench_evaluator PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+mqrbf_set_warnings(mqrbf_bench_evaluator)
+
 # SLSQP solves and the NSGA-II front on the PUMA task.
 add_executable(mqrbf_bench_planning planning_bench.cpp)
 target_link_libraries(mqrbf_bench_planning PRIVATE mqrbf::planner benchmark::benchmark)

@@ -28,3 +28,25 @@ add_executable(mqrbf
 target_link_libraries(mqrbf PRIVATE mqrbf::planner CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(mqrbf PRIVATE MQRBF_VERSION="${PROJECT_VERSION}")
 mqrbf_set_warnings(mqrbf)
+
+# Plan → trajectory blob / C++ header, and its verification with the firmware's own
+# evaluator in the target's number format (export, inspect, verify).
+add_library(mqrbf_export src/export.cpp)
+add_library(mqrbf::export ALIAS mqrbf_export)
+target_link_libraries(mqrbf_export PUBLIC mqrbf::planner)
+mqrbf_set_warnings(mqrbf_export)
+target_sources(mqrbf PRIVATE
+  cli/blob_report.cpp
+  cli/export_command.cpp
+  cli/inspect_command.cpp
+  cli/verify_command.cpp)
+target_link_libraries(mqrbf PRIVATE mqrbf::export)
+
+# Fixed-rate sampling and the ROS 2 trajectory YAML (library), the sample and plot
+# commands and their gnuplot driver (tool).
+target_sources(mqrbf_planner PRIVATE src/sampling.cpp src/ros_export.cpp)
+target_sources(mqrbf PRIVATE
+  cli/figures.cpp
+  cli/gnuplot.cpp
+  cli/plot_command.cpp
+  cli/sample_command.cpp)

@@ -11,10 +11,15 @@ packages=(
   nlohmann-json3-dev                      # JSON output
   libgtest-dev libgmock-dev               # tests
   libbenchmark-dev                        # benchmarks
+  gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib  # Cortex-M4F cross build
+  qemu-system-arm                         # runs the Cortex-M4F image (tests/target)
   libnlopt-cxx-dev                        # SLSQP
   libpagmo-dev                            # NSGA-II
   qemu-system-x86 busybox-static cpio     # the vcan test VM (scripts/run-in-vcan-vm.sh)
   can-utils iproute2                      # candump, ip and tc in the vcan tests
+  python3                                 # the control loop's vcan checker (tests/control/vcan)
+  clang libclang-rt-14-dev                # libFuzzer for the blob parser's fuzz test (tests/fuzz)
+  gnuplot-nox fonts-dejavu-core           # mqrbf plot and pareto --plot (pngcairo, svg)
 )
 
 missing=()

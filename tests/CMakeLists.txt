@@ -26,5 +26,16 @@ add_dependencies(mqrbf_cli_tests mqrbf)
 mqrbf_set_warnings(mqrbf_cli_tests)
 gtest_discover_tests(mqrbf_cli_tests DISCOVERY_TIMEOUT 60)
 
+# The firmware built for a Cortex-M4F and run in qemu (label `target`).
+add_subdirectory(target)
+
 # The HAL: CanBus and Clock doubles, SocketCAN on vcan0 (label `vcan`).
 add_subdirectory(hal)
+
+# The firmware's blob parser, evaluator and fixed point; export, inspect, verify; the fuzzer.
+add_subdirectory(firmware)
+
+# What a user sees: sample, plot, ROS 2 YAML, the API example (tests/ux); the installed
+# package built against by a consumer project (label `package`).
+add_subdirectory(ux)
+add_subdirectory(package)

@@ -11,22 +11,15 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
+using mqrbf::testing::Outcome;
+using mqrbf::testing::run_command;
+using mqrbf::testing::slurp;
 
 class Cli : public ::testing::Test {
  protected:
@@ -38,13 +31,7 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Outcome run(const std::string& arguments) const {
-    const fs::path out = dir_ / "stdout";
-    const fs::path err = dir_ / "stderr";
-    const std::string command = std::string(MQRBF_TOOL) + " " + arguments + " >" + out.string() + " 2>" + err.string();
-    const int raw = std::system(command.c_str());
-    return {WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, slurp(out), slurp(err)};
-  }
+  Outcome run(const std::string& arguments) const { return run_command(std::string(MQRBF_TOOL) + " " + arguments, dir_); }
 
   fs::path write(const std::string& name, const std::string& text) const {
     const fs::path path = dir_ / name;

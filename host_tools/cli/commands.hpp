@@ -22,6 +22,11 @@ Runner add_analyze_command(CLI::App& app);
 Runner add_plan_command(CLI::App& app);
 Runner add_pareto_command(CLI::App& app);
 Runner add_compare_command(CLI::App& app);
+Runner add_export_command(CLI::App& app);
+Runner add_inspect_command(CLI::App& app);
+Runner add_verify_command(CLI::App& app);
+Runner add_sample_command(CLI::App& app);
+Runner add_plot_command(CLI::App& app);
 
 // Prints "mqrbf: <message>" as one line on stderr and returns the exit code.
 int report_error(const std::string& message, ExitCode code);

@@ -16,6 +16,11 @@ int main(int argc, char** argv) {
   add(add_plan_command(app));
   add(add_pareto_command(app));
   add(add_compare_command(app));
+  add(add_export_command(app));
+  add(add_inspect_command(app));
+  add(add_verify_command(app));
+  add(add_sample_command(app));
+  add(add_plot_command(app));
 
   try {
     app.parse(argc, argv);

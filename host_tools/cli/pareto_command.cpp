@@ -4,6 +4,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "figures.hpp"
 #include "mqrbf/planner/pareto.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "progress.hpp"
@@ -18,6 +19,7 @@ struct ParetoCommandOptions {
   planner::ParetoOptions pareto;
   std::optional<double> mutation_probability;
   std::string output;
+  std::string plot;  // Fig. 4: the front as an image
   bool quiet = false;
 };
 
@@ -33,12 +35,23 @@ int run(ParetoCommandOptions& options) {
   if (options.pareto.population < 8 || options.pareto.population % 4 != 0) {
     return report_error("--population: must be a multiple of 4, at least 8", kExitBadInput);
   }
+  std::optional<ImageTarget> plot;  // checked before the long run, drawn before the CSV is written
+  if (!options.plot.empty()) {
+    const planner::Result<ImageFormat> format = image_format_of(options.plot, "--plot");
+    if (!format) return report_error(format.error().message, kExitBadInput);
+    plot = ImageTarget{options.plot, *format, {1200, 800}};
+  }
   options.pareto.mutation_probability = options.mutation_probability;
   Progress progress("NSGA-II", options.quiet);
   options.pareto.progress = [&](int done, int total) { progress.update(done, total); };
   const planner::Result<std::vector<planner::FrontPoint>> front = planner::pareto_front(*task, options.pareto);
   if (!front) {
     return report_error(task->source + ": " + front.error().message, kExitRejected);
+  }
+  if (plot) {
+    if (const auto drawn = render_front(*front, task->name, task->units, *plot); !drawn) {
+      return report_error(drawn.error().message, kExitBadInput);
+    }
   }
   const std::string csv = planner::front_to_csv(*task, *front);
   if (options.output.empty() || options.output == "-") {
@@ -74,6 +87,7 @@ Runner add_pareto_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   command->add_flag("--polish", options->pareto.polish, "Polish each front point with SLSQP at its total time");
   command->add_option("-o,--output", options->output, "Output CSV (default: stdout)");
+  command->add_option("--plot", options->plot, "Also draw the front (JM over T) as .png or .svg, through gnuplot");
   command->add_flag("-q,--quiet", options->quiet, "No progress bar, no summary");
   return [options] { return run(*options); };
 }

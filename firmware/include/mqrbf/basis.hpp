@@ -3,8 +3,11 @@
 //   q(t) = Σ_j weight_j · φ^(order_j)(t − center_j)
 // Order 0 terms are the plain RBF centres (both forms); order k > 0 terms are the
 // Hermite form's boundary-condition terms, with their (−1)^k sign folded into the weight.
-// This is the one place where a trajectory is evaluated: the planner, the verifier and
-// the controller all call evaluate_basis.
+//
+// accumulate_term is the one place where a term is evaluated: evaluate_basis (the
+// planner and analysis, one joint at a time, any derivative range) and the controller's
+// Evaluator (evaluator.hpp: every joint at once, on Lanes of the target's scalar type)
+// both call it, with the same kernel_derivatives underneath.
 
 #include <cstdint>
 #include <span>
@@ -23,6 +26,33 @@ struct BasisTerm {
   std::uint8_t order = 0;
 };
 
+// out[i] += weight · φ^(lowest + i)(r) for i = 0 … count−1, for the kernel K.
+// lowest is the term's order plus the first derivative wanted. With constant lowest and
+// count (the evaluator's case) every branch folds away.
+// Requires lowest + count − 1 ≤ kMaxKernelDerivative.
+template <KernelType K, typename Scalar>
+MQRBF_ALWAYS_INLINE constexpr void accumulate_term(const KernelShape<Scalar>& shape, Scalar r, const Scalar& weight, int lowest, int count,
+                               Scalar* out) {
+  Scalar d[kMaxKernelDerivative + 1]{};
+  kernel_derivatives_of<K>(shape, r, lowest + count, d);
+#pragma GCC unroll 4
+  for (int i = 0; i < count; ++i) {
+    out[i] += weight * d[lowest + i];
+  }
+}
+
+namespace detail {
+
+template <KernelType K, typename Scalar>
+constexpr void evaluate_basis_of(const KernelShape<Scalar>& shape, std::span<const BasisTerm<Scalar>> terms, Scalar t,
+                                 int first, int count, Scalar* out) {
+  for (const BasisTerm<Scalar>& term : terms) {
+    accumulate_term<K>(shape, t - term.center, term.weight, term.order + first, count, out);
+  }
+}
+
+}  // namespace detail
+
 // out[i] = q^(first + i)(t) for i = 0 … count−1.
 // Requires kMaxBasisOrder + first + count − 1 ≤ kMaxKernelDerivative.
 template <typename Scalar>
@@ -32,13 +62,19 @@ constexpr void evaluate_basis(const KernelShape<Scalar>& shape, std::span<const 
   for (int i = 0; i < count; ++i) {
     out[i] = Scalar(0);
   }
-  Scalar d[kMaxKernelDerivative + 1]{};
-  for (const BasisTerm<Scalar>& term : terms) {
-    const int lowest = term.order + first;
-    kernel_derivatives(shape, t - term.center, lowest + count, d);
-    for (int i = 0; i < count; ++i) {
-      out[i] += term.weight * d[lowest + i];
-    }
+  switch (shape.type) {
+    case KernelType::multiquadric:
+      detail::evaluate_basis_of<KernelType::multiquadric>(shape, terms, t, first, count, out);
+      return;
+    case KernelType::gaussian:
+      detail::evaluate_basis_of<KernelType::gaussian>(shape, terms, t, first, count, out);
+      return;
+    case KernelType::inverse_multiquadric:
+      detail::evaluate_basis_of<KernelType::inverse_multiquadric>(shape, terms, t, first, count, out);
+      return;
+    case KernelType::inverse_quadric:
+      detail::evaluate_basis_of<KernelType::inverse_quadric>(shape, terms, t, first, count, out);
+      return;
   }
 }
 

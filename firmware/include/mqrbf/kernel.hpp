@@ -11,7 +11,10 @@
 //
 // For the multiquadric (p = ½) the recurrence starts from f'' = σ²·u^{−3/2} and runs
 // with p = −3/2: the p = ½ recurrence would compute f'' as (f − r·f′)/u, a
-// difference of two nearly equal numbers when |r| ≫ σ.
+// difference of two nearly equal numbers when |r| ≫ σ. Its value f = √u is taken as a
+// square root of its own rather than u·u^{−1/2}: the value terms carry the sum's
+// largest products (|w·φ| ~ 10³ for PUMA), and the extra rounding of u·g showed as
+// 20 % more position error in float and 4× more in 32-bit fixed point.
 
 #include <cstdint>
 
@@ -50,7 +53,8 @@ namespace detail {
 // Given d[first] = f^(0) and d[first + 1] = f^(1) of f = c·u^p (u = r² + σ²), fills
 // d[first + 2 …] up to d[count − 1]. twice_p is 2p, an integer for every kernel here.
 template <typename Scalar>
-constexpr void power_recurrence(int twice_p, Scalar r, Scalar inv_u, int first, int count, Scalar* d) {
+MQRBF_ALWAYS_INLINE constexpr void power_recurrence(int twice_p, Scalar r, Scalar inv_u, int first, int count, Scalar* d) {
+#pragma GCC unroll 8
   for (int k = 1; first + k + 1 < count; ++k) {
     const Scalar a = Scalar(twice_p - 2 * k);
     const Scalar b = Scalar(k * (twice_p - k + 1));
@@ -60,50 +64,65 @@ constexpr void power_recurrence(int twice_p, Scalar r, Scalar inv_u, int first, 
 
 }  // namespace detail
 
-// Writes φ^(k)(r) for k = 0 … count−1 into d. count ≤ kMaxKernelDerivative + 1;
+// Writes φ^(k)(r) for k = 0 … count−1 into d, for the kernel K known at compile time
+// (the evaluator's inner loop; no branch on the kernel). count ≤ kMaxKernelDerivative + 1;
 // callers pass a compile-time bound, so there is no run-time check here.
-template <typename Scalar>
-constexpr void kernel_derivatives(const KernelShape<Scalar>& shape, Scalar r, int count, Scalar* d) {
+template <KernelType K, typename Scalar>
+MQRBF_ALWAYS_INLINE constexpr void kernel_derivatives_of(const KernelShape<Scalar>& shape, Scalar r, int count, Scalar* d) {
   if (count <= 0) {
     return;
   }
-  if (shape.type == KernelType::gaussian) {
+  if constexpr (K == KernelType::gaussian) {
     d[0] = exp(-(r * r) * shape.inv_sigma_sq / Scalar(2));
+#pragma GCC unroll 8
     for (int k = 0; k + 1 < count; ++k) {
       const Scalar previous = k > 0 ? Scalar(k) * d[k - 1] : Scalar(0);
       d[k + 1] = -(r * d[k] + previous) * shape.inv_sigma_sq;
     }
-    return;
+  } else if constexpr (K == KernelType::multiquadric) {
+    const Scalar u = r * r + shape.sigma_sq;
+    const Scalar g = rsqrt(u);
+    const Scalar inv_u = g * g;
+    // √u itself rather than u·g: one rounding instead of three, and the value term
+    // carries the largest weights×kernel products of the sum.
+    d[0] = sqrt(u);
+    if (count > 1) d[1] = r * g;
+    if (count > 2) d[2] = shape.sigma_sq * g * inv_u;
+    if (count > 3) d[3] = Scalar(-3) * r * d[2] * inv_u;
+    detail::power_recurrence(-3, r, inv_u, 2, count, d);  // f'' = σ²·u^{−3/2}
+  } else if constexpr (K == KernelType::inverse_multiquadric) {
+    const Scalar u = r * r + shape.sigma_sq;
+    const Scalar g = rsqrt(u);
+    const Scalar inv_u = g * g;
+    d[0] = g;
+    if (count > 1) d[1] = -r * g * inv_u;
+    detail::power_recurrence(-1, r, inv_u, 0, count, d);
+  } else {
+    static_assert(K == KernelType::inverse_quadric);
+    const Scalar u = r * r + shape.sigma_sq;
+    const Scalar inv_u = Scalar(1) / u;
+    d[0] = inv_u;
+    if (count > 1) d[1] = Scalar(-2) * r * inv_u * inv_u;
+    detail::power_recurrence(-2, r, inv_u, 0, count, d);
   }
-  const Scalar u = r * r + shape.sigma_sq;
+}
+
+// The same for the kernel named at run time by shape.type.
+template <typename Scalar>
+constexpr void kernel_derivatives(const KernelShape<Scalar>& shape, Scalar r, int count, Scalar* d) {
   switch (shape.type) {
-    case KernelType::multiquadric: {
-      const Scalar g = rsqrt(u);
-      const Scalar inv_u = g * g;
-      d[0] = u * g;
-      if (count > 1) d[1] = r * g;
-      if (count > 2) d[2] = shape.sigma_sq * g * inv_u;
-      if (count > 3) d[3] = Scalar(-3) * r * d[2] * inv_u;
-      detail::power_recurrence(-3, r, inv_u, 2, count, d);  // f'' = σ²·u^{−3/2}
+    case KernelType::multiquadric:
+      kernel_derivatives_of<KernelType::multiquadric>(shape, r, count, d);
       return;
-    }
-    case KernelType::inverse_multiquadric: {
-      const Scalar g = rsqrt(u);
-      const Scalar inv_u = g * g;
-      d[0] = g;
-      if (count > 1) d[1] = -r * g * inv_u;
-      detail::power_recurrence(-1, r, inv_u, 0, count, d);
-      return;
-    }
-    case KernelType::inverse_quadric: {
-      const Scalar inv_u = Scalar(1) / u;
-      d[0] = inv_u;
-      if (count > 1) d[1] = Scalar(-2) * r * inv_u * inv_u;
-      detail::power_recurrence(-2, r, inv_u, 0, count, d);
-      return;
-    }
     case KernelType::gaussian:
-      return;  // handled above; listed so that -Wswitch sees every kernel
+      kernel_derivatives_of<KernelType::gaussian>(shape, r, count, d);
+      return;
+    case KernelType::inverse_multiquadric:
+      kernel_derivatives_of<KernelType::inverse_multiquadric>(shape, r, count, d);
+      return;
+    case KernelType::inverse_quadric:
+      kernel_derivatives_of<KernelType::inverse_quadric>(shape, r, count, d);
+      return;
   }
 }
 

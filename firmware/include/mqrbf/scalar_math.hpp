@@ -5,10 +5,21 @@
 
 #include <cmath>
 
+// For the evaluator's inner loop: small functions on Lanes that -O2's inliner would
+// otherwise leave as calls, costing a store and a reload of every operand.
+#if defined(__GNUC__)
+#define MQRBF_ALWAYS_INLINE [[gnu::always_inline]] inline
+#else
+#define MQRBF_ALWAYS_INLINE inline
+#endif
+
 namespace mqrbf {
 
 inline float rsqrt(float x) { return 1.0f / std::sqrt(x); }
 inline double rsqrt(double x) { return 1.0 / std::sqrt(x); }
+
+inline float sqrt(float x) { return std::sqrt(x); }
+inline double sqrt(double x) { return std::sqrt(x); }
 
 inline float exp(float x) { return std::exp(x); }
 inline double exp(double x) { return std::exp(x); }

@@ -1,0 +1,419 @@
+#pragma once
+// Fixed-point numbers for the controller: Q-format on int32 (64-bit intermediates) and
+// on int64 (128-bit intermediates, done with 32-bit pieces where the compiler has no
+// 128-bit integer, as on a Cortex-M4), with the square root, reciprocal square root,
+// reciprocal and exponential the kernels need. Pure integer arithmetic: no FPU, no
+// tables beyond 12 words, no heap, no data-dependent loops (every iteration count is a
+// compile-time constant).
+//
+//   Fixed<std::int32_t, F>  (alias Q32<F>): value = raw · 2^−F, I = 31 − F integer bits
+//   Fixed<std::int64_t, F>  (alias Q64<F>): value = raw · 2^−F, I = 63 − F integer bits
+//
+// Written "q<I>.<F>" (sign bit not counted): q16.15 is Q32<15>, q31.32 is Q64<32>.
+//
+// Rounding and overflow, for every operation:
+//   - results are rounded to nearest, never truncated (ties: × rounds up, toward +∞;
+//     ÷ and the rest round away from zero);
+//   - a result beyond the range SATURATES to ±max() (raw ±(2^(W−1) − 1)); the most
+//     negative raw value −2^(W−1) is never produced, so negation never overflows;
+//   - x / 0 gives +max() for x ≥ 0 and −max() otherwise; rsqrt(x ≤ 0) gives max();
+//     sqrt(x ≤ 0) gives 0; exp saturates to max() or underflows to 0.
+// Accuracy: +, −, ×, ÷ and reciprocal are the exact result correctly rounded (½ ulp,
+// ulp = 2^−F). sqrt and rsqrt add the Newton iteration's relative error, below
+// 2^−(W−3) (it shows only where the result fills the whole word); exp is within an ulp.
+// There is no undefined behaviour: no signed overflow, no shift by the width or more.
+// Saturation is silent, like a float's overflow to infinity; the host's `mqrbf verify`
+// (which evaluates with this very type) is what tells whether a trajectory fits a format.
+
+#include <bit>
+#include <compare>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "mqrbf/scalar_math.hpp"
+
+namespace mqrbf {
+
+namespace fixed_detail {
+
+struct U128 {
+  std::uint64_t hi = 0;
+  std::uint64_t lo = 0;
+};
+
+// Where the compiler has 128-bit integers (x86-64, AArch64) they are used; elsewhere
+// (a Cortex-M4) 64-bit pieces. MQRBF_FIXED_NO_INT128 forces the latter, so that the
+// host's tests run the target's code path too (tests/firmware).
+#if defined(__SIZEOF_INT128__) && !defined(MQRBF_FIXED_NO_INT128)
+#define MQRBF_FIXED_HAS_INT128 1
+__extension__ typedef unsigned __int128 native_u128;
+#else
+#define MQRBF_FIXED_HAS_INT128 0
+#endif
+
+// a · b, exact.
+constexpr U128 mul_wide(std::uint64_t a, std::uint64_t b) {
+#if MQRBF_FIXED_HAS_INT128
+  const native_u128 p = static_cast<native_u128>(a) * b;
+  return {static_cast<std::uint64_t>(p >> 64), static_cast<std::uint64_t>(p)};
+#else
+  const std::uint64_t a_lo = a & 0xFFFFFFFFu;
+  const std::uint64_t a_hi = a >> 32;
+  const std::uint64_t b_lo = b & 0xFFFFFFFFu;
+  const std::uint64_t b_hi = b >> 32;
+  const std::uint64_t ll = a_lo * b_lo;
+  const std::uint64_t lh = a_lo * b_hi;
+  const std::uint64_t hl = a_hi * b_lo;
+  const std::uint64_t hh = a_hi * b_hi;
+  const std::uint64_t mid = (ll >> 32) + (lh & 0xFFFFFFFFu) + (hl & 0xFFFFFFFFu);
+  return {hh + (lh >> 32) + (hl >> 32) + (mid >> 32), (mid << 32) | (ll & 0xFFFFFFFFu)};
+#endif
+}
+
+// v >> s rounded to nearest (ties up), 0 ≤ s ≤ 127; overflow is set if the result
+// does not fit in 64 bits. v must be below 2^127 (every caller's is below 2^126).
+constexpr std::uint64_t shift_right_round(U128 v, int s, bool& overflow) {
+  if (s == 0) {
+    overflow = v.hi != 0;
+    return v.lo;
+  }
+  // Add 2^(s−1).
+  if (s - 1 < 64) {
+    const std::uint64_t add = std::uint64_t{1} << (s - 1);
+    const std::uint64_t lo = v.lo + add;
+    v.hi += lo < v.lo ? 1u : 0u;
+    v.lo = lo;
+  } else {
+    v.hi += std::uint64_t{1} << (s - 1 - 64);
+  }
+  std::uint64_t hi = 0;
+  std::uint64_t lo = 0;
+  if (s < 64) {
+    lo = (v.lo >> s) | (v.hi << (64 - s));
+    hi = v.hi >> s;
+  } else {
+    lo = v.hi >> (s - 64);
+  }
+  overflow = hi != 0;
+  return lo;
+}
+
+// (a · b) >> s, rounded; a · b must fit in 2·W bits and the result in 64 bits.
+// The 32-bit variant needs a single 32×32→64 multiply (one UMULL on a Cortex-M4).
+template <int W>
+constexpr std::uint64_t mul_shift(std::uint64_t a, std::uint64_t b, int s) {
+  if constexpr (W == 32) {
+    const std::uint64_t p = a * b;
+    return s == 0 ? p : (p + (std::uint64_t{1} << (s - 1))) >> s;
+  } else {
+    bool overflow = false;
+    return shift_right_round(mul_wide(a, b), s, overflow);
+  }
+}
+
+// num / den rounded to nearest, for a 128-bit num and a 64-bit den > 0; overflow set
+// when the quotient does not fit in 64 bits.
+constexpr std::uint64_t divide_round(U128 num, std::uint64_t den, bool& overflow) {
+  // num + den/2, then floor division.
+  const std::uint64_t half = den >> 1;
+  const std::uint64_t lo = num.lo + half;
+  num.hi += lo < num.lo ? 1u : 0u;
+  num.lo = lo;
+  if (num.hi >= den) {
+    overflow = true;
+    return 0;
+  }
+  overflow = false;
+#if MQRBF_FIXED_HAS_INT128
+  const native_u128 n = (static_cast<native_u128>(num.hi) << 64) | num.lo;
+  return static_cast<std::uint64_t>(n / den);
+#else
+  // Restoring division, one quotient bit per step: 64 steps, always.
+  std::uint64_t rem = num.hi;
+  std::uint64_t quotient = 0;
+  for (int bit = 63; bit >= 0; --bit) {
+    const bool carry = (rem >> 63) != 0;
+    rem = (rem << 1) | ((num.lo >> bit) & 1u);
+    quotient <<= 1;
+    if (carry || rem >= den) {
+      rem -= den;
+      quotient |= 1u;
+    }
+  }
+  return quotient;
+#endif
+}
+
+// 2^31 / sqrt((i + 4.5) / 4): the reciprocal square root at the middle of each of the
+// twelve quarter-intervals of [1, 4), the Newton iteration's first guess (≥ 4 bits).
+inline constexpr std::uint32_t kRsqrtSeed[12] = {2024667000u, 1831380208u, 1684624773u, 1568300315u,
+                                                 1473161629u, 1393471397u, 1325455684u, 1266516759u,
+                                                 1214800200u, 1168942037u, 1127913670u, 1090922784u};
+
+// For m in [2^(W−2), 2^W) (a value in [1, 4) with W−2 fraction bits), returns
+// 1/√m with W−1 fraction bits. Newton's y ← y(3 − m·y²)/2 from the seed: 3 steps give
+// ≥ 32 correct bits, 4 give ≥ 64; the iterates approach from below, so y never exceeds 1.
+template <int W>
+constexpr std::uint64_t rsqrt_normalized(std::uint64_t m) {
+  constexpr int kSteps = W == 32 ? 3 : 4;
+  std::uint64_t y = std::uint64_t{kRsqrtSeed[(m >> (W - 4)) - 4]} << (W - 32);
+  const std::uint64_t three = std::uint64_t{3} << (W - 2);
+  for (int step = 0; step < kSteps; ++step) {
+    const std::uint64_t y2 = mul_shift<W>(y, y, W - 1);    // y², W−1 fraction bits
+    const std::uint64_t my2 = mul_shift<W>(m, y2, W - 1);  // m·y², W−2 fraction bits
+    const std::uint64_t t = my2 < three ? three - my2 : 0;
+    y = mul_shift<W>(y, t, W - 1);  // y·t/2, W−1 fraction bits
+  }
+  return y;
+}
+
+inline constexpr std::uint64_t kLog2eQ61 = 0x2e2a8eca5705fc2fu;  // log2(e) · 2^61
+inline constexpr std::uint64_t kLn2Q64 = 0xb17217f7d1cf79acu;    // ln(2) · 2^64
+
+}  // namespace fixed_detail
+
+template <typename Storage, int F>
+class Fixed {
+  static_assert(std::is_same_v<Storage, std::int32_t> || std::is_same_v<Storage, std::int64_t>,
+                "Fixed stores int32 or int64");
+
+ public:
+  using storage_type = Storage;
+  using unsigned_type = std::make_unsigned_t<Storage>;
+  static constexpr int kBits = std::numeric_limits<Storage>::digits + 1;  // W
+  static constexpr int kFractionBits = F;
+  static constexpr int kIntegerBits = kBits - 1 - F;
+  static_assert(F >= 1 && F <= kBits - 2, "between 1 and W − 2 fraction bits");
+  static constexpr Storage kMaxRaw = std::numeric_limits<Storage>::max();
+
+  constexpr Fixed() = default;
+  // Exact for integers in range; saturates beyond. Explicit, as the kernels write Scalar(3).
+  constexpr explicit Fixed(int value) : raw_(from_magnitude(value < 0, magnitude_of(static_cast<Storage>(value)), F).raw_) {}
+
+  static constexpr Fixed from_raw(Storage raw) {
+    Fixed f;
+    f.raw_ = raw;
+    return f;
+  }
+  // Round to nearest; saturates; NaN gives 0. For the host and for tests (uses double).
+  static constexpr Fixed from_double(double x) {
+    if (!(x == x)) return Fixed();
+    const double scaled = x * kScale;
+    if (scaled >= static_cast<double>(kMaxRaw)) return max();
+    if (scaled <= -static_cast<double>(kMaxRaw)) return lowest();
+    const double rounded = scaled < 0 ? -static_cast<double>(static_cast<Storage>(-scaled + 0.5))
+                                      : static_cast<double>(static_cast<Storage>(scaled + 0.5));
+    return from_raw(static_cast<Storage>(rounded));
+  }
+  constexpr double to_double() const { return static_cast<double>(raw_) / kScale; }
+  constexpr Storage raw() const { return raw_; }
+
+  static constexpr Fixed max() { return from_raw(kMaxRaw); }
+  static constexpr Fixed lowest() { return from_raw(-kMaxRaw); }
+  static constexpr Fixed epsilon() { return from_raw(1); }
+  static constexpr Fixed one() { return from_raw(Storage{1} << F); }
+
+  friend constexpr Fixed operator+(Fixed a, Fixed b) {
+    Storage sum = 0;
+    if (__builtin_add_overflow(a.raw_, b.raw_, &sum) || sum == std::numeric_limits<Storage>::min()) {
+      return a.raw_ < 0 ? lowest() : max();
+    }
+    return from_raw(sum);
+  }
+  friend constexpr Fixed operator-(Fixed a, Fixed b) {
+    Storage difference = 0;
+    if (__builtin_sub_overflow(a.raw_, b.raw_, &difference) ||
+        difference == std::numeric_limits<Storage>::min()) {
+      return a.raw_ < 0 ? lowest() : max();
+    }
+    return from_raw(difference);
+  }
+  friend constexpr Fixed operator-(Fixed a) {
+    return a.raw_ == std::numeric_limits<Storage>::min() ? max() : from_raw(static_cast<Storage>(-a.raw_));
+  }
+  // The product in a wider integer, + half an ulp, arithmetic shift (ties round up),
+  // then a clamp: no branch on the signs, one multiply instruction on the target
+  // (SMULL for int32; for int64 where the compiler has 128-bit integers).
+  friend constexpr Fixed operator*(Fixed a, Fixed b) {
+    if constexpr (kBits == 32) {
+      const std::int64_t p = (static_cast<std::int64_t>(a.raw_) * b.raw_ + (std::int64_t{1} << (F - 1))) >> F;
+      return from_raw(static_cast<Storage>(p > kMaxRaw ? kMaxRaw : p < -kMaxRaw ? -kMaxRaw : p));
+    } else {
+#if MQRBF_FIXED_HAS_INT128
+      __extension__ typedef __int128 wide;
+      const wide p = (static_cast<wide>(a.raw_) * b.raw_ + (wide{1} << (F - 1))) >> F;
+      return from_raw(static_cast<Storage>(p > kMaxRaw ? kMaxRaw : p < -kMaxRaw ? -kMaxRaw : p));
+#else
+      // Sign and magnitude with a 64×64 → 128 product from 32-bit pieces; ties round up.
+      const bool negative = (a.raw_ < 0) != (b.raw_ < 0);
+      const fixed_detail::U128 product = fixed_detail::mul_wide(magnitude_of(a.raw_), magnitude_of(b.raw_));
+      bool overflow = false;
+      std::uint64_t magnitude = 0;
+      if (negative) {
+        // −(|p| − ½ ulp) shifted = round half up of −|p|: floor((|p| − 2^(F−1) − 1) / 2^F) + …
+        // simplest exact form: round |p| half down, then negate.
+        const fixed_detail::U128 less{product.hi - (product.lo == 0 ? 1u : 0u), product.lo - 1u};
+        magnitude = product.hi == 0 && product.lo == 0 ? 0 : fixed_detail::shift_right_round(less, F, overflow);
+      } else {
+        magnitude = fixed_detail::shift_right_round(product, F, overflow);
+      }
+      if (overflow) return negative ? lowest() : max();
+      return from_magnitude(negative, magnitude, 0);
+#endif
+    }
+  }
+  friend constexpr Fixed operator/(Fixed a, Fixed b) {
+    const bool negative = (a.raw_ < 0) != (b.raw_ < 0);
+    if (b.raw_ == 0) return a.raw_ < 0 ? lowest() : max();
+    const std::uint64_t num = magnitude_of(a.raw_);
+    const std::uint64_t den = magnitude_of(b.raw_);
+    std::uint64_t magnitude = 0;
+    if constexpr (kBits == 32) {
+      magnitude = ((num << F) + (den >> 1)) / den;  // |a| < 2^31, F ≤ 30: below 2^62
+    } else {
+      const fixed_detail::U128 shifted{num >> (64 - F), num << F};
+      bool overflow = false;
+      magnitude = fixed_detail::divide_round(shifted, den, overflow);
+      if (overflow) return negative ? lowest() : max();
+    }
+    return from_magnitude(negative, magnitude, 0);
+  }
+  constexpr Fixed& operator+=(Fixed b) { return *this = *this + b; }
+  constexpr Fixed& operator-=(Fixed b) { return *this = *this - b; }
+  constexpr Fixed& operator*=(Fixed b) { return *this = *this * b; }
+
+  friend constexpr bool operator==(Fixed a, Fixed b) { return a.raw_ == b.raw_; }
+  friend constexpr auto operator<=>(Fixed a, Fixed b) { return a.raw_ <=> b.raw_; }
+
+  // |raw| as an unsigned number (2^(W−1) for the most negative raw: no overflow).
+  static constexpr std::uint64_t magnitude_of(Storage raw) {
+    return raw < 0 ? static_cast<std::uint64_t>(-(static_cast<std::int64_t>(raw) + 1)) + 1u
+                   : static_cast<std::uint64_t>(raw);
+  }
+  // ±(v · 2^k) rounded and saturated, for any v < 2^64 and any k.
+  static constexpr Fixed from_magnitude(bool negative, std::uint64_t v, int k) {
+    constexpr auto limit = static_cast<std::uint64_t>(kMaxRaw);
+    std::uint64_t r = 0;
+    if (k >= 0) {
+      if (v != 0 && (k >= 63 || v > (limit >> k))) return negative ? lowest() : max();
+      r = v << k;
+    } else {
+      const int s = -k;
+      r = s >= 65 ? 0 : s == 64 ? (v >> 63) : (v >> s) + ((v >> (s - 1)) & 1u);
+      if (r > limit) return negative ? lowest() : max();
+    }
+    const auto raw = static_cast<Storage>(r);
+    return from_raw(negative ? static_cast<Storage>(-raw) : raw);
+  }
+
+ private:
+  static constexpr double kScale = static_cast<double>(std::uint64_t{1} << F);
+  Storage raw_ = 0;
+};
+
+template <int F>
+using Q32 = Fixed<std::int32_t, F>;
+template <int F>
+using Q64 = Fixed<std::int64_t, F>;
+
+template <typename T>
+inline constexpr bool is_fixed_point_v = false;
+template <typename S, int F>
+inline constexpr bool is_fixed_point_v<Fixed<S, F>> = true;
+
+namespace fixed_detail {
+
+// x = m · 2^E with m in [2^(W−2), 2^W) read with W−2 fraction bits ([1, 4)), E even.
+template <typename S, int F>
+struct Normalized {
+  std::uint64_t m;
+  int half_exponent;  // E / 2
+};
+
+template <typename S, int F>
+constexpr Normalized<S, F> normalize(Fixed<S, F> x) {
+  constexpr int W = Fixed<S, F>::kBits;
+  const auto raw = static_cast<std::uint64_t>(x.raw());  // > 0
+  const auto n = static_cast<int>(std::bit_width(raw));  // 1 … W − 1
+  int s = W - n;                                          // ≥ 1
+  int e = W - 2 - s - F;
+  if (e % 2 != 0) {
+    --s;
+    ++e;
+  }
+  return {raw << s, e / 2};
+}
+
+}  // namespace fixed_detail
+
+// 1/√x; x ≤ 0 gives max().
+template <typename S, int F>
+constexpr Fixed<S, F> rsqrt(Fixed<S, F> x) {
+  using T = Fixed<S, F>;
+  if (x.raw() <= 0) return T::max();
+  const auto [m, half_e] = fixed_detail::normalize(x);
+  const std::uint64_t y = fixed_detail::rsqrt_normalized<T::kBits>(m);  // W−1 fraction bits
+  return T::from_magnitude(false, y, F - (T::kBits - 1) - half_e);
+}
+
+// √x; x ≤ 0 gives 0.
+template <typename S, int F>
+constexpr Fixed<S, F> sqrt(Fixed<S, F> x) {
+  using T = Fixed<S, F>;
+  if (x.raw() <= 0) return T();
+  constexpr int W = T::kBits;
+  const auto [m, half_e] = fixed_detail::normalize(x);
+  const std::uint64_t y = fixed_detail::rsqrt_normalized<W>(m);
+  const std::uint64_t root = fixed_detail::mul_shift<W>(m, y, W - 1);  // √m, W−2 fraction bits
+  return T::from_magnitude(false, root, F - (W - 2) + half_e);
+}
+
+// 1/x, correctly rounded (it is 1 / x); x = 0 gives max().
+template <typename S, int F>
+constexpr Fixed<S, F> reciprocal(Fixed<S, F> x) {
+  return Fixed<S, F>::one() / x;
+}
+
+template <typename S, int F>
+constexpr Fixed<S, F> abs(Fixed<S, F> x) {
+  return x.raw() < 0 ? -x : x;
+}
+
+// e^x: x·log2(e) = n + f (f in [0, 1)), 2^f = e^(f·ln 2) by a Taylor polynomial in
+// Horner form with 56 fraction bits (12 terms for int32, 20 for int64), then a shift by
+// n. Relative error a few units of 2^−56 before the final rounding to F bits.
+template <typename S, int F>
+constexpr Fixed<S, F> exp(Fixed<S, F> x) {
+  using T = Fixed<S, F>;
+  constexpr int kQ = 56;
+  constexpr int kTerms = T::kBits == 32 ? 12 : 20;
+  const bool negative = x.raw() < 0;
+  const std::uint64_t magnitude = T::magnitude_of(x.raw());
+  if ((magnitude >> F) >= 64) {
+    return negative ? T() : T::max();  // e^−64 < 2^−92: below any resolution; e^64 > any max
+  }
+  bool overflow = false;
+  // |x|·log2(e) with kQ fraction bits: below 92.4 · 2^56 < 2^63.
+  const auto y_magnitude =
+      static_cast<std::int64_t>(fixed_detail::shift_right_round(fixed_detail::mul_wide(magnitude, fixed_detail::kLog2eQ61),
+                                                                F + 61 - kQ, overflow));
+  const std::int64_t y = negative ? -y_magnitude : y_magnitude;
+  const std::int64_t n = y >> kQ;  // floor (arithmetic shift)
+  const std::uint64_t f = static_cast<std::uint64_t>(y) & ((std::uint64_t{1} << kQ) - 1u);
+  const std::uint64_t g = fixed_detail::mul_wide(f, fixed_detail::kLn2Q64).hi;  // f·ln 2, kQ bits
+  const std::uint64_t one = std::uint64_t{1} << kQ;
+  std::uint64_t sum = one;
+  for (int k = kTerms; k >= 1; --k) {
+    sum = one + fixed_detail::shift_right_round(fixed_detail::mul_wide(g, sum), kQ, overflow) /
+                    static_cast<std::uint64_t>(k);
+  }
+  return T::from_magnitude(false, sum, static_cast<int>(n) + F - kQ);
+}
+
+template <typename S, int F>
+constexpr double to_double(Fixed<S, F> x) {
+  return x.to_double();
+}
+
+}  // namespace mqrbf

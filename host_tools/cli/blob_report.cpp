@@ -1,0 +1,63 @@
+#include "blob_report.hpp"
+
+#include <cstdio>
+
+namespace mqrbf::cli {
+namespace {
+
+std::string number(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.3g", x);
+  return buffer;
+}
+
+const char* unit_name(AngleUnits units) { return units == AngleUnits::deg ? "deg" : "rad"; }
+
+constexpr const char* kQuantity[4] = {"q", "q'", "q''", "q'''"};
+
+}  // namespace
+
+std::string invalid_blob_message(const std::string& path, Status status) {
+  return path + ": invalid blob: " + status.str() + " (" + describe(status.code()) + ")";
+}
+
+void print_verify_report(std::ostream& out, const planner::VerifyReport& report, AngleUnits units) {
+  const std::string u = unit_name(units);
+  const std::string per_s[4] = {u, u + "/s", u + "/s^2", u + "/s^3"};
+  out << "scalar " << planner::to_string(report.scalar) << ", " << report.samples << " samples every "
+      << number(report.period_s * 1e3) << " ms, against double\n";
+  out << "  quantity  max error        joint  share      tolerance\n";
+  for (int k = 0; k < 4; ++k) {
+    char line[160];
+    const double tolerance = k == 0 ? report.position_tolerance : report.derivative_tolerance;
+    std::snprintf(line, sizeof line, "  %-8s  %-9.3g %-6s %-5d  %-9.3g  %.3g%s\n", kQuantity[k], report.max_error[k],
+                  per_s[k].c_str(), report.worst_joint[k] + 1, report.error_share[k], tolerance,
+                  k == 0 ? (" " + u).c_str() : (report.has_limits ? " of the limit" : " of the peak"));
+    out << line;
+  }
+  if (report.has_limits) {
+    out << "  peak / limit: v " << number(report.peak_ratio[0]) << ", a " << number(report.peak_ratio[1]) << ", j "
+        << number(report.peak_ratio[2]) << (report.limits_hold ? " (every limit holds)\n" : " (A LIMIT IS EXCEEDED)\n");
+  } else {
+    out << "  no limits in the blob\n";
+  }
+  out << (report.within_tolerance() && report.limits_hold ? "ok\n" : "FAILED\n");
+}
+
+std::string refusal_reason(const planner::VerifyReport& report, AngleUnits units) {
+  if (report.error_share[0] > report.position_tolerance) {
+    return "position error " + number(report.max_error[0]) + " " + unit_name(units) + " > " +
+           number(report.position_tolerance) + " " + unit_name(units) + " (joint " +
+           std::to_string(report.worst_joint[0] + 1) + ")";
+  }
+  for (int k = 1; k < 4; ++k) {
+    if (report.error_share[k] > report.derivative_tolerance) {
+      return std::string(kQuantity[k]) + " error " + number(100 * report.error_share[k]) + " % of the " +
+             (report.has_limits ? "limit" : "peak") + " > " + number(100 * report.derivative_tolerance) + " %";
+    }
+  }
+  if (!report.limits_hold) return "a limit no longer holds";
+  return "within tolerance";
+}
+
+}  // namespace mqrbf::cli

@@ -1,0 +1,21 @@
+#pragma once
+// What export, inspect and verify print about blobs and their verification.
+
+#include <ostream>
+#include <string>
+
+#include "mqrbf/blob.hpp"
+#include "mqrbf/planner/export.hpp"
+
+namespace mqrbf::cli {
+
+// "mqrbf: FILE: invalid blob: crc_mismatch (CRC-32 mismatch: the blob is corrupted)"
+std::string invalid_blob_message(const std::string& path, Status status);
+
+// The error table of a verification, and its verdict.
+void print_verify_report(std::ostream& out, const planner::VerifyReport& report, AngleUnits units);
+
+// One line: why a format was refused ("position error 0.34 deg > 0.001 deg (joint 3)").
+std::string refusal_reason(const planner::VerifyReport& report, AngleUnits units);
+
+}  // namespace mqrbf::cli

@@ -1,0 +1,124 @@
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "blob_report.hpp"
+#include "commands.hpp"
+#include "mqrbf/planner/export.hpp"
+#include "mqrbf/planner/plan_file.hpp"
+#include "mqrbf/planner/ros_export.hpp"
+
+namespace mqrbf::cli {
+namespace {
+
+struct ExportOptions {
+  std::string plan_path;
+  std::string format = "blob";
+  std::string scalar = "float";
+  std::string symbol = "kTrajectoryBlob";
+  std::string output;
+  double position_tolerance = 1e-3;
+  double derivative_tolerance = 0.01;
+  double rate = 100.0;  // ros-yaml: points per second
+};
+
+int run(const ExportOptions& options) {
+  const std::optional<planner::ScalarChoice> scalar = planner::parse_scalar(options.scalar);
+  if (!scalar) {
+    return report_error("--scalar: '" + options.scalar +
+                            "' is not a number format (double, float, q<I>.<F> with I+F = 31 and 8 <= F <= 28, "
+                            "or I+F = 63 and F a multiple of 4 from 16 to 56)",
+                        kExitBadInput);
+  }
+  planner::Result<planner::Plan> plan = planner::load_plan(options.plan_path);
+  if (!plan) {
+    return report_error(plan.error().message, kExitBadInput);
+  }
+  const std::string& source = options.plan_path;
+  if (options.format == "ros-yaml") {  // sampled in double: no target number format to verify
+    const planner::Result<std::string> yaml = planner::ros_trajectory_yaml(plan->trajectory, options.rate);
+    if (!yaml) return report_error(yaml.error().message, kExitBadInput);
+    if (const auto written = planner::write_file_atomically(options.output, *yaml); !written) {
+      return report_error(written.error().message, kExitBadInput);
+    }
+    std::cout << "wrote " << options.output << " (ros-yaml, trajectory_msgs/JointTrajectory at " << options.rate
+              << " Hz, radians)\n";
+    return kExitOk;
+  }
+  planner::Result<planner::BlobContents> contents = planner::blob_contents(plan->trajectory, plan->limits, *scalar);
+  if (!contents) {
+    return report_error(source + ": " + contents.error().message, kExitRejected);
+  }
+  planner::VerifyOptions verify_options;
+  verify_options.position_tolerance = options.position_tolerance;
+  verify_options.derivative_tolerance = options.derivative_tolerance;
+  const auto suggestion = [&] {
+    const std::optional<planner::ScalarChoice> better =
+        planner::suggest_scalar(plan->trajectory, plan->limits, verify_options);
+    return better ? "; " + planner::to_string(*better) + " would do (--scalar " + planner::to_string(*better) + ")"
+                  : std::string("; no format meets the tolerance");
+  };
+  planner::Result<std::vector<std::byte>> blob = planner::encode_blob(*contents);
+  if (!blob) {
+    return report_error(source + ": " + blob.error().message + suggestion(), kExitRejected);
+  }
+  // The same verification as `mqrbf verify`, before anything is written.
+  BlobView view;
+  if (const Status status = parse_blob(*blob, view); !status.ok()) {
+    return report_error(invalid_blob_message(options.output, status), kExitRejected);
+  }
+  const planner::Result<planner::VerifyReport> report = planner::verify_blob(view, plan->trajectory, verify_options);
+  if (!report) {
+    return report_error(source + ": " + report.error().message, kExitRejected);
+  }
+  if (!report->within_tolerance()) {
+    return report_error(source + ": " + planner::to_string(*scalar) + " refused: " +
+                            refusal_reason(*report, view.units) + suggestion(),
+                        kExitRejected);
+  }
+  std::string bytes;
+  if (options.format == "header") {
+    bytes = planner::blob_header_source(*blob, options.symbol, source);
+  } else {
+    bytes.assign(reinterpret_cast<const char*>(blob->data()), blob->size());
+  }
+  if (const auto written = planner::write_file_atomically(options.output, bytes); !written) {
+    return report_error(written.error().message, kExitBadInput);
+  }
+  std::ostringstream out;
+  out << "wrote " << options.output << " (" << options.format << ", " << blob->size() << "-byte blob, "
+      << planner::to_string(*scalar) << ")\n";
+  print_verify_report(out, *report, view.units);
+  std::cout << out.str();
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_export_command(CLI::App& app) {
+  auto options = std::make_shared<ExportOptions>();
+  CLI::App* command = app.add_subcommand(
+      "export", "Write a plan as a trajectory blob (.mqt) or a C++ header for the firmware, after verifying it in the "
+                "target's number format");
+  command->footer("Example:\n  mqrbf export puma.plan.json --format blob --scalar float -o puma.mqt\n"
+                  "  mqrbf export puma.plan.json --format header --scalar q8.23 -o puma_blob.hpp\n"
+                  "  mqrbf export puma.plan.json --format ros-yaml --rate 100 -o puma.yaml   # radians");
+  command->add_option("plan", options->plan_path, "PLAN.json")->required();
+  command->add_option("--format", options->format, "blob, header or ros-yaml")
+      ->check(CLI::IsMember({"blob", "header", "ros-yaml"}))
+      ->capture_default_str();
+  command->add_option("--scalar", options->scalar, "Number format: double, float, q<I>.<F>")->capture_default_str();
+  command->add_option("--rate", options->rate, "ros-yaml: points per second")->capture_default_str();
+  command->add_option("--symbol", options->symbol, "Name of the array in the header")->capture_default_str();
+  command->add_option("--position-tolerance", options->position_tolerance,
+                      "Largest position error accepted, in the plan's unit")
+      ->capture_default_str();
+  command->add_option("--derivative-tolerance", options->derivative_tolerance,
+                      "Largest error of q', q'', q''' accepted, as a share of the limit")
+      ->capture_default_str();
+  command->add_option("-o,--output", options->output, "Output file")->required();
+  return [options] { return run(*options); };
+}
+
+}  // namespace mqrbf::cli

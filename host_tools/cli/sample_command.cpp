@@ -1,0 +1,87 @@
+#include <algorithm>
+#include <iostream>
+#include <iterator>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "blob_report.hpp"
+#include "commands.hpp"
+#include "mqrbf/blob.hpp"
+#include "mqrbf/planner/export.hpp"
+#include "mqrbf/planner/plan_file.hpp"
+#include "mqrbf/planner/sampling.hpp"
+
+namespace mqrbf::cli {
+namespace {
+
+struct SampleOptions {
+  std::string input;
+  double rate = 1000.0;
+  std::string output;
+};
+
+// A blob starts with its magic; anything else is read as PLAN.json.
+bool is_blob(std::span<const std::byte> bytes) {
+  return bytes.size() >= sizeof kBlobMagic && std::equal(std::begin(kBlobMagic), std::end(kBlobMagic), bytes.begin());
+}
+
+planner::Result<planner::Samples> sample_file(const SampleOptions& options) {
+  const planner::Result<std::vector<std::byte>> file = planner::read_binary_file(options.input);
+  if (!file) return file.error();
+  const std::span<const std::byte> bytes(*file);
+  if (is_blob(bytes)) {
+    BlobView view;
+    if (const Status status = parse_blob(bytes, view); !status.ok()) {
+      return planner::Error{invalid_blob_message(options.input, status)};
+    }
+    planner::Result<planner::Samples> samples = planner::sample(view, options.rate);
+    if (!samples && samples.error().message.rfind("--rate", 0) != 0) {
+      return planner::Error{options.input + ": " + samples.error().message};
+    }
+    return samples;
+  }
+  const planner::Result<planner::Plan> plan =
+      planner::parse_plan(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), options.input);
+  if (!plan) return plan.error();
+  return planner::sample(plan->trajectory, options.rate);
+}
+
+int run(const SampleOptions& options) {
+  const planner::Result<planner::Samples> samples = sample_file(options);
+  if (!samples) {
+    return report_error(samples.error().message, kExitBadInput);
+  }
+  const std::string csv = planner::samples_to_csv(*samples);
+  if (options.output.empty() || options.output == "-") {
+    std::cout << csv;
+    return kExitOk;
+  }
+  if (const auto written = planner::write_file_atomically(options.output, csv); !written) {
+    return report_error(written.error().message, kExitBadInput);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Runner add_sample_command(CLI::App& app) {
+  auto options = std::make_shared<SampleOptions>();
+  CLI::App* command = app.add_subcommand(
+      "sample", "Evaluate a plan or a blob at a fixed rate: time, then q, q', q'', q''' of every joint, as CSV");
+  command->footer(
+      "Sample k is at t = k / rate exactly, up to the last one at or before T (T itself when it is on\n"
+      "the grid). Units are the plan's (deg or rad); the header names them. A blob (.mqt, recognised by\n"
+      "its magic) is evaluated by the firmware's Evaluator in its own number format (double or float),\n"
+      "at a period of whole nanoseconds, as the controller runs it.\n"
+      "Examples:\n"
+      "  mqrbf sample puma.plan.json --rate 1000 -o puma.csv\n"
+      "  mqrbf sample puma.mqt --rate 500");
+  command->add_option("input", options->input, "PLAN.json or trajectory blob")->required();
+  command->add_option("--rate", options->rate, "Samples per second (default 1000)");
+  command->add_option("-o,--output", options->output, "Output CSV (default: stdout)");
+  return [options] { return run(*options); };
+}
+
+}  // namespace mqrbf::cli

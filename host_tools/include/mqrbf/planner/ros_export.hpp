@@ -1,0 +1,27 @@
+#pragma once
+// Samples as a ROS 2 trajectory_msgs/msg/JointTrajectory in YAML, the shape
+// `ros2 topic pub` and a joint_trajectory_controller's action goal take:
+//
+//   header: {stamp: {sec: 0, nanosec: 0}, frame_id: ''}
+//   joint_names: ['q1', 'q2']
+//   points:
+//     - positions: [0.1, 0.2]
+//       velocities: [0, 0]
+//       accelerations: [0, 0]
+//       effort: []
+//       time_from_start: {sec: 0, nanosec: 1000000}
+//
+// ROS measures joint angles in radians: degrees are converted, whatever the task's units.
+// Jerk has no field in JointTrajectoryPoint and is left out.
+
+#include <string>
+
+#include "mqrbf/planner/sampling.hpp"
+
+namespace mqrbf::planner {
+
+std::string ros_trajectory_yaml(const Samples& samples);
+// The trajectory sampled at rate (sample()) and written as above; fails on a bad rate.
+Result<std::string> ros_trajectory_yaml(const Trajectory& trajectory, double rate);
+
+}  // namespace mqrbf::planner

@@ -1,0 +1,149 @@
+#include "mqrbf/planner/sampling.hpp"
+
+#include <charconv>
+#include <cmath>
+
+#include "mqrbf/evaluator.hpp"
+
+namespace mqrbf::planner {
+
+namespace {
+
+// An empty Samples with room for count samples of every joint.
+Samples allocate(double rate, Units units, std::vector<std::string> joints, std::int64_t count) {
+  Samples s;
+  s.rate = rate;
+  s.units = units;
+  s.joints = std::move(joints);
+  s.time.reserve(static_cast<std::size_t>(count));
+  for (Eigen::MatrixXd& values : s.values) {
+    values.resize(static_cast<Eigen::Index>(count), static_cast<Eigen::Index>(s.joints.size()));
+  }
+  return s;
+}
+
+std::string rate_text(double rate) { return shortest(rate) + " Hz"; }
+
+}  // namespace
+
+std::string shortest(double x) {
+  char buffer[32];
+  const std::to_chars_result r = std::to_chars(buffer, buffer + sizeof buffer, x);
+  return std::string(buffer, r.ptr);
+}
+
+std::string unit_of_order(Units units, int order) {
+  static constexpr const char* kSuffix[kSampledOrders] = {"", "/s", "/s^2", "/s^3"};
+  return std::string(to_string(units)) + kSuffix[order];
+}
+
+Result<std::int64_t> last_tick(double duration, double rate) {
+  if (!std::isfinite(rate) || !(rate > 0.0)) {
+    return Error{"--rate: must be a positive number of samples per second, got " + shortest(rate)};
+  }
+  const double estimate = std::floor(duration * rate);
+  if (!(estimate < static_cast<double>(kMaxSamples))) {
+    return Error{"--rate: " + rate_text(rate) + " over " + shortest(duration) + " s gives more than " +
+                 std::to_string(kMaxSamples) + " samples"};
+  }
+  // duration · rate is rounded; settle the last tick on the exact test k / rate ≤ T.
+  auto tick = static_cast<std::int64_t>(std::max(estimate, 0.0));
+  while (tick > 0 && static_cast<double>(tick) / rate > duration) --tick;
+  while (static_cast<double>(tick + 1) / rate <= duration) ++tick;
+  return tick;
+}
+
+Result<Samples> sample(const Trajectory& trajectory, double rate) {
+  const Result<std::int64_t> last = last_tick(trajectory.duration(), rate);
+  if (!last) return last.error();
+  std::vector<std::string> names;
+  for (const JointTrajectory& joint : trajectory.joints) names.push_back(joint.name);
+  Samples s = allocate(rate, trajectory.units, std::move(names), *last + 1);
+  for (std::int64_t k = 0; k <= *last; ++k) {
+    const double t = static_cast<double>(k) / rate;
+    s.time.push_back(t);
+    const auto row = static_cast<Eigen::Index>(k);
+    for (int j = 0; j < trajectory.joint_count(); ++j) {
+      double out[kSampledOrders];
+      trajectory.derivatives(j, t, 0, kSampledOrders, out);
+      for (int order = 0; order < kSampledOrders; ++order) s.values[order](row, j) = out[order];
+    }
+  }
+  return s;
+}
+
+namespace {
+
+// Every tick k · period_ns ≤ T of the blob, evaluated in Scalar exactly as the controller does.
+template <typename Scalar>
+Result<Samples> sample_in(const BlobView& blob, double rate, std::int64_t period_ns) {
+  Evaluator<Scalar> evaluator;
+  if (!evaluator.init(blob, period_ns).ok()) {
+    return Error{"the blob cannot be evaluated (not a view parse_blob filled)"};
+  }
+  const std::int64_t last = static_cast<std::int64_t>(blob.duration_ns) / period_ns;
+  std::vector<std::string> names;
+  for (int j = 0; j < blob.joint_count; ++j) names.push_back("q" + std::to_string(j + 1));
+  Samples s = allocate(rate, blob.units == AngleUnits::deg ? Units::deg : Units::rad, std::move(names), last + 1);
+  Setpoints<Scalar> out;
+  for (std::int64_t k = 0; k <= last; ++k) {
+    s.time.push_back(static_cast<double>(k) / rate);
+    evaluator.sample_at_ns(k * period_ns, out);
+    const auto row = static_cast<Eigen::Index>(k);
+    for (std::size_t j = 0; j < blob.joint_count; ++j) {
+      const auto col = static_cast<Eigen::Index>(j);
+      s.values[kPosition](row, col) = to_double(out.q[j]);
+      s.values[kVelocity](row, col) = to_double(out.v[j]);
+      s.values[kAcceleration](row, col) = to_double(out.a[j]);
+      s.values[kJerk](row, col) = to_double(out.j[j]);
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+Result<Samples> sample(const BlobView& blob, double rate) {
+  const double duration = static_cast<double>(blob.duration_ns) * 1e-9;
+  if (const Result<std::int64_t> checked = last_tick(duration, rate); !checked) return checked.error();
+  // The controller counts time in whole nanoseconds per tick: t = k · period_ns.
+  const double period = 1e9 / rate;
+  const auto period_ns = static_cast<std::int64_t>(std::llround(period));
+  if (period_ns < 1 || static_cast<double>(period_ns) * rate != 1e9) {
+    return Error{"--rate: " + rate_text(rate) + " is not a whole number of nanoseconds per tick (" + shortest(period) +
+                 " ns); a blob is sampled as the controller runs it"};
+  }
+  switch (blob.scalar) {
+    case ScalarFormat::f64: return sample_in<double>(blob, rate, period_ns);
+    case ScalarFormat::f32: return sample_in<float>(blob, rate, period_ns);
+    case ScalarFormat::q32:
+    case ScalarFormat::q64: break;
+  }
+  return Error{"a fixed-point blob: sampling evaluates double and float blobs (mqrbf verify evaluates this one in "
+               "its own format)"};
+}
+
+std::string samples_to_csv(const Samples& samples) {
+  static constexpr const char* kPrimes[kSampledOrders] = {"", "'", "''", "'''"};
+  std::string out = "t [s]";
+  for (const std::string& joint : samples.joints) {
+    for (int order = 0; order < kSampledOrders; ++order) {
+      out += "," + joint + kPrimes[order] + " [" + unit_of_order(samples.units, order) + "]";
+    }
+  }
+  out += "\n";
+  const auto joints = static_cast<Eigen::Index>(samples.joints.size());
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(samples.time.size()); ++i) {
+    out += shortest(samples.time[static_cast<std::size_t>(i)]);
+    for (Eigen::Index j = 0; j < joints; ++j) {
+      for (const Eigen::MatrixXd& values : samples.values) {
+        out += ',';
+        out += shortest(values(i, j));
+      }
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace mqrbf::planner

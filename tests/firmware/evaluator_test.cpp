@@ -1,0 +1,192 @@
+// The controller's evaluator against the planner's double evaluation of the same plan:
+// round trips in every number format, the end state held outside [0, T], exact time.
+#include "mqrbf/evaluator.hpp"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "blob_support.hpp"
+
+namespace mqrbf {
+namespace {
+
+using namespace mqrbf::testing;
+using planner::Form;
+
+constexpr std::int64_t kMillisecond = 1'000'000;
+
+// max |evaluator − planner| of q^(order) over every joint, every 1 ms in [0, T].
+template <typename Scalar>
+double max_difference(const planner::Plan& plan, const std::vector<std::byte>& bytes, int order) {
+  const BlobView view = parse_or_fail(bytes);
+  Evaluator<Scalar> evaluator;
+  EXPECT_TRUE(evaluator.init(view, kMillisecond).ok());
+  double worst = 0.0;
+  Setpoints<Scalar> out;
+  for (std::uint32_t tick = 0; evaluator.time_ns(tick) <= evaluator.duration_ns(); ++tick) {
+    evaluator.sample(tick, out);
+    const planner::State reference = plan.trajectory.at_time(static_cast<double>(evaluator.time_ns(tick)) / 1e9);
+    const std::array<Scalar, kMaxJoints>* values[] = {&out.q, &out.v, &out.a, &out.j};
+    const Eigen::VectorXd* expected[] = {&reference.q, &reference.v, &reference.a, &reference.j};
+    for (Eigen::Index j = 0; j < expected[order]->size(); ++j) {
+      const double x = to_double((*values[order])[static_cast<std::size_t>(j)]);
+      worst = std::max(worst, std::abs(x - (*expected[order])(j)));
+    }
+  }
+  return worst;
+}
+
+TEST(Evaluator, DoubleBlobEqualsThePlan) {
+  const planner::Plan plan = puma_plan();
+  const std::vector<std::byte> bytes = blob_of(plan, kDouble);
+  for (int order = 0; order <= 3; ++order) {
+    EXPECT_LE(max_difference<double>(plan, bytes, order), 1e-12) << "order " << order;
+  }
+}
+
+TEST(Evaluator, EveryKernelInDoubleEqualsThePlan) {
+  for (KernelType kernel : {KernelType::multiquadric, KernelType::gaussian, KernelType::inverse_multiquadric,
+                            KernelType::inverse_quadric}) {
+    planner::Task task = load_example("single_link.yaml");
+    task.interpolation.kernel = kernel;
+    task.interpolation.form = Form::hermite;
+    const planner::Plan plan = planner::make_plan(task, build(task));
+    const std::vector<std::byte> bytes = blob_of(plan, kDouble);
+    for (int order = 0; order <= 3; ++order) {
+      EXPECT_LE(max_difference<double>(plan, bytes, order), 1e-11) << planner::to_string(kernel) << " " << order;
+    }
+  }
+}
+
+// DESIGN.md: the Hermite form survives float (~1e-4°), the paper's form does not.
+TEST(Evaluator, FloatHermiteIsWithinTwoTenThousandthsOfADegree) {
+  const planner::Plan plan = puma_plan(Form::hermite);
+  const double error = max_difference<float>(plan, blob_of(plan, kFloat), 0);
+  EXPECT_LE(error, 2e-4);
+  EXPECT_GT(error, 1e-6);  // it is float: not the double result
+}
+
+TEST(Evaluator, FloatPaperFormLosesMoreThanAHundredthOfADegree) {
+  const planner::Plan plan = puma_plan(Form::paper);
+  EXPECT_GT(max_difference<float>(plan, blob_of(plan, kFloat), 0), 0.01);
+}
+
+TEST(Evaluator, FixedPointHermite) {
+  const planner::Plan plan = puma_plan(Form::hermite);
+  // 32 bits: 10 integer bits hold the largest weight × kernel products (~1200).
+  EXPECT_LE(max_difference<Q32<21>>(plan, blob_of(plan, {ScalarFormat::q32, 21}), 0), 1e-3);
+  EXPECT_LE(max_difference<Q64<32>>(plan, blob_of(plan, {ScalarFormat::q64, 32}), 0), 1e-6);
+  EXPECT_LE(max_difference<Q64<32>>(plan, blob_of(plan, {ScalarFormat::q64, 32}), 3), 1e-6);
+}
+
+TEST(Evaluator, FixedPointGaussian) {
+  planner::Task task = load_example("single_link.yaml");
+  task.interpolation.kernel = KernelType::gaussian;
+  task.interpolation.form = Form::hermite;
+  const planner::Plan plan = planner::make_plan(task, build(task));
+  EXPECT_LE(max_difference<Q64<40>>(plan, blob_of(plan, {ScalarFormat::q64, 40}), 0), 1e-6);
+  EXPECT_LE(max_difference<Q64<40>>(plan, blob_of(plan, {ScalarFormat::q64, 40}), 3), 1e-5);  // |j| ~ 400
+}
+
+TEST(Evaluator, HoldsTheEndStateOutsideTheMotion) {
+  const planner::Plan plan = puma_plan();
+  const std::vector<std::byte> bytes = blob_of(plan, kDouble);
+  const BlobView view = parse_or_fail(bytes);
+  Evaluator<double> evaluator;
+  ASSERT_TRUE(evaluator.init(view, kMillisecond).ok());
+  const double duration = plan.trajectory.duration();
+  const planner::State end = plan.trajectory.at_time(duration);
+  const planner::State start = plan.trajectory.at_time(0.0);
+  Setpoints<double> out;
+  for (std::uint32_t tick : {9098u, 9099u, 20'000u, 4'000'000'000u}) {
+    evaluator.sample(tick, out);
+    for (std::size_t j = 0; j < 6; ++j) {
+      EXPECT_NEAR(out.q[j], end.q(static_cast<Eigen::Index>(j)), 1e-12) << tick;
+      EXPECT_EQ(out.v[j], 0.0);
+      EXPECT_EQ(out.a[j], 0.0);
+      EXPECT_EQ(out.j[j], 0.0);
+    }
+  }
+  evaluator.sample_at_ns(-1, out);
+  for (std::size_t j = 0; j < 6; ++j) {
+    EXPECT_NEAR(out.q[j], start.q(static_cast<Eigen::Index>(j)), 1e-12);
+    EXPECT_EQ(out.v[j], 0.0);
+  }
+  // Just inside: the motion, not the held state.
+  evaluator.sample_at_ns(evaluator.duration_ns() - 10 * kMillisecond, out);
+  EXPECT_NE(out.q[0], end.q(0));
+}
+
+TEST(Evaluator, JointsBeyondTheBlobReadZero) {
+  const planner::Plan plan = puma_plan();
+  const std::vector<std::byte> bytes = blob_of(plan, kFloat);
+  Evaluator<float> evaluator;
+  ASSERT_TRUE(evaluator.init(parse_or_fail(bytes), kMillisecond).ok());
+  Setpoints<float> out;
+  out.q.fill(7.0f);
+  evaluator.sample(1234, out);
+  EXPECT_EQ(out.q[6], 0.0f);
+  EXPECT_EQ(out.j[7], 0.0f);
+  EXPECT_NE(out.q[5], 0.0f);
+}
+
+TEST(Evaluator, TimeIsTickTimesPeriodExactly) {
+  const planner::Plan plan = puma_plan();
+  const std::vector<std::byte> bytes = blob_of(plan, kDouble);
+  Evaluator<double> evaluator;
+  ASSERT_TRUE(evaluator.init(parse_or_fail(bytes), kMillisecond).ok());
+  EXPECT_EQ(evaluator.time_ns(1'000'000), 1'000'000'000'000);  // tick 10^6 at 1 ms: 1000 s
+  EXPECT_EQ(seconds_from_ns<double>(evaluator.time_ns(1'000'000)), 1000.0);
+  EXPECT_EQ(seconds_from_ns<Q64<20>>(evaluator.time_ns(1'000'000)).raw(), std::int64_t{1000} << 20);
+  EXPECT_EQ(seconds_from_ns<Q32<15>>(1'500'000'000).raw(), 3 << 14);
+  // No drift: tick n is n periods, whatever n, not a sum of n rounded steps.
+  EXPECT_EQ(evaluator.time_ns(4'000'000'000u), 4'000'000'000'000'000);
+  EXPECT_EQ(seconds_from_ns<double>(evaluator.time_ns(3'000'001)), 3000.001);
+}
+
+TEST(Evaluator, InitRejectsAnotherNumberFormatAndABadPeriod) {
+  const planner::Plan plan = puma_plan();
+  const std::vector<std::byte> bytes = blob_of(plan, kDouble);
+  const BlobView view = parse_or_fail(bytes);
+  Evaluator<float> as_float;
+  EXPECT_EQ(as_float.init(view, kMillisecond).code(), StatusCode::scalar_mismatch);
+  Evaluator<Q32<20>> as_fixed;
+  EXPECT_EQ(as_fixed.init(view, kMillisecond).code(), StatusCode::scalar_mismatch);
+  Evaluator<double> as_double;
+  EXPECT_EQ(as_double.init(view, 0).code(), StatusCode::invalid_argument);
+  EXPECT_EQ(as_double.init(BlobView{}, kMillisecond).code(), StatusCode::invalid_argument);
+  Setpoints<double> out;
+  out.q.fill(1.0);
+  as_double.sample(5, out);  // not initialised: zeros, no crash
+  EXPECT_EQ(out.q[0], 0.0);
+}
+
+TEST(Verify, ReportsTheFloatErrorAndTheLimits) {
+  const planner::Plan plan = puma_plan();
+  const std::vector<std::byte> bytes = blob_of(plan, kFloat);
+  const planner::Result<planner::VerifyReport> report = planner::verify_blob(parse_or_fail(bytes), plan.trajectory);
+  ASSERT_TRUE(report.ok()) << report.error().message;
+  EXPECT_EQ(report->samples, 9099u);  // 0, 1 ms, …, 9.097 s, and T
+  EXPECT_GT(report->max_error[0], 1e-6);
+  EXPECT_LE(report->max_error[0], 2e-4);
+  EXPECT_TRUE(report->within_tolerance());
+  EXPECT_TRUE(report->limits_hold);
+  EXPECT_GT(report->peak_ratio[2], 0.9);  // the task is close to its jerk limit
+  EXPECT_LE(report->peak_ratio[2], 1.0);
+}
+
+TEST(Verify, PaperFormInFloatIsRefusedAndASuggestionFound) {
+  const planner::Plan plan = puma_plan(Form::paper);
+  const std::vector<std::byte> bytes = blob_of(plan, kFloat);
+  const planner::Result<planner::VerifyReport> report = planner::verify_blob(parse_or_fail(bytes), plan.trajectory);
+  ASSERT_TRUE(report.ok());
+  EXPECT_FALSE(report->within_tolerance());
+  EXPECT_GT(report->max_error[0], 0.01);
+  const std::optional<planner::ScalarChoice> better = planner::suggest_scalar(plan.trajectory, plan.limits);
+  ASSERT_TRUE(better.has_value());
+  EXPECT_NE(better->format, ScalarFormat::f32);
+}
+
+}  // namespace
+}  // namespace mqrbf

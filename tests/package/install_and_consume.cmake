@@ -1,0 +1,37 @@
+# cmake -P script run by the package test: install, configure, build, run; any failure
+# stops with FATAL_ERROR and the failing step's output.
+foreach(variable MQRBF_BUILD_DIR CONSUMER_SOURCE_DIR WORK_DIR CXX_COMPILER)
+  if(NOT DEFINED ${variable})
+    message(FATAL_ERROR "install_and_consume.cmake: ${variable} is not set")
+  endif()
+endforeach()
+
+function(step name)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE status OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT status EQUAL 0)
+    message(FATAL_ERROR "${name} failed (${status}):\n${out}\n${err}")
+  endif()
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE "${WORK_DIR}")
+set(prefix "${WORK_DIR}/prefix")
+step("install" ${CMAKE_COMMAND} --install "${MQRBF_BUILD_DIR}" --prefix "${prefix}")
+foreach(installed
+    include/mqrbf/evaluator.hpp include/mqrbf/planner/optimize.hpp bin/mqrbf
+    lib/cmake/mqrbf/mqrbfConfig.cmake lib/cmake/mqrbf/mqrbfConfigVersion.cmake lib/cmake/mqrbf/mqrbfTargets.cmake)
+  if(NOT EXISTS "${prefix}/${installed}")
+    message(FATAL_ERROR "install: ${prefix}/${installed} is missing")
+  endif()
+endforeach()
+
+# Only the prefix: the consumer must not see this build tree or its sources.
+step("configure consumer" ${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}" -B "${WORK_DIR}/build"
+  -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_CXX_COMPILER=${CXX_COMPILER} -DCMAKE_BUILD_TYPE=Release)
+step("build consumer" ${CMAKE_COMMAND} --build "${WORK_DIR}/build" -j2)
+step("run consumer" "${WORK_DIR}/build/consumer")
+if(NOT step_output MATCHES "q\\(T\\) = 55 35\n" OR NOT step_output MATCHES "blob check: bad_magic")
+  message(FATAL_ERROR "consumer printed something unexpected:\n${step_output}")
+endif()
+step("installed tool" "${prefix}/bin/mqrbf" --version)
+message(STATUS "consumer: ${step_output}")

@@ -1,0 +1,85 @@
+# The firmware on a Cortex-M4F, in emulation (label `target`): cross-builds the
+# cortex-m4f preset as a sub-build, runs its example image in qemu-system-arm and
+# compares what it prints with the host's double evaluation of the same plan.
+#   ctest --preset default -L target -V     (-V shows sizes and instruction counts)
+
+find_program(MQRBF_ARM_CXX arm-none-eabi-g++)
+find_program(MQRBF_QEMU_ARM qemu-system-arm)
+if(NOT MQRBF_ARM_CXX OR NOT MQRBF_QEMU_ARM)
+  # Not skipped silently: the tests exist and fail, saying what is missing.
+  add_test(NAME target.toolchain
+           COMMAND "${CMAKE_COMMAND}" -E echo "arm-none-eabi-g++ or qemu-system-arm missing: run scripts/setup.sh")
+  set_tests_properties(target.toolchain PROPERTIES LABELS target WILL_FAIL TRUE)
+  return()
+endif()
+
+set(work_dir "${CMAKE_CURRENT_BINARY_DIR}")
+set(plan "${work_dir}/puma560.plan.json")
+set(cross_dir "${work_dir}/cortex-m4f")
+set(image "${cross_dir}/bin/mqrbf_m4f_example.elf")
+set(samples "${work_dir}/m4f_samples.txt")
+# The number formats the example evaluates (firmware/examples/main.cpp): single
+# precision on the FPU, and 32- and 64-bit fixed point.
+set(scalars float q10.21 q31.32)
+
+add_executable(mqrbf_compare_target_samples compare_target_samples.cpp)
+target_link_libraries(mqrbf_compare_target_samples PRIVATE mqrbf::planner)
+mqrbf_set_warnings(mqrbf_compare_target_samples)
+add_executable(mqrbf_flip_byte flip_byte.cpp)
+mqrbf_set_warnings(mqrbf_flip_byte)
+
+add_test(NAME target.plan
+         COMMAND mqrbf plan "${PROJECT_SOURCE_DIR}/examples/puma560.yaml" --total-time 9.0971 -o "${plan}")
+set_tests_properties(target.plan PROPERTIES FIXTURES_SETUP target_plan LABELS target)
+
+# One blob per number format; export verifies each against double before writing it.
+set(blobs "")
+foreach(scalar IN LISTS scalars)
+  set(blob "${work_dir}/puma560.${scalar}.mqt")
+  list(APPEND blobs "${blob}")
+  add_test(NAME target.export.${scalar}
+           COMMAND mqrbf export "${plan}" --format blob --scalar ${scalar} -o "${blob}")
+  set_tests_properties(target.export.${scalar} PROPERTIES FIXTURES_REQUIRED target_plan FIXTURES_SETUP target_blobs
+                       LABELS target)
+endforeach()
+list(GET blobs 0 float_blob)
+string(REPLACE ";" "$<SEMICOLON>" blobs_argument "${blobs}")  # one argument, still a list to RunOnQemu
+set(corrupted_blob "${work_dir}/puma560.float.flipped.mqt")
+add_test(NAME target.flip_byte COMMAND mqrbf_flip_byte "${float_blob}" "${corrupted_blob}")
+set_tests_properties(target.flip_byte PROPERTIES FIXTURES_REQUIRED target_blobs FIXTURES_SETUP target_corrupted_blob
+                     LABELS target)
+
+add_test(NAME target.cross_build
+         COMMAND "${CMAKE_COMMAND}" "-DSOURCE_DIR=${PROJECT_SOURCE_DIR}" "-DBINARY_DIR=${cross_dir}"
+                 -P "${CMAKE_CURRENT_SOURCE_DIR}/cross_build.cmake")
+set_tests_properties(target.cross_build PROPERTIES FIXTURES_SETUP target_image TIMEOUT 600 LABELS target)
+
+add_test(NAME target.qemu_run
+         COMMAND "${CMAKE_COMMAND}" "-DIMAGE=${image}" "-DBLOBS=${blobs_argument}" "-DOUTPUT=${samples}" "-DQEMU=${MQRBF_QEMU_ARM}"
+                 -DTIMEOUT=30 "-DECHO_MATCHING=^(timing|calibration|error)" -P "${PROJECT_SOURCE_DIR}/cmake/RunOnQemu.cmake")
+set_tests_properties(target.qemu_run PROPERTIES FIXTURES_REQUIRED "target_image;target_blobs"
+                     FIXTURES_SETUP target_samples TIMEOUT 60 LABELS target)
+
+add_test(NAME target.compare_with_host
+         COMMAND mqrbf_compare_target_samples "${plan}" "${samples}" ${scalars})
+set_tests_properties(target.compare_with_host PROPERTIES FIXTURES_REQUIRED "target_plan;target_samples" LABELS target)
+
+# A bit flip in the flashed blob: the image must print the parser's CRC error and end
+# with status 1 instead of evaluating it.
+add_test(NAME target.qemu_rejects_flipped_blob
+         COMMAND "${CMAKE_COMMAND}" "-DIMAGE=${image}" "-DBLOBS=${corrupted_blob}" "-DQEMU=${MQRBF_QEMU_ARM}"
+                 -DTIMEOUT=30 -DEXPECT_STATUS=1 "-DECHO_MATCHING=^error" -P "${PROJECT_SOURCE_DIR}/cmake/RunOnQemu.cmake")
+# The pass expression makes ctest ignore the exit code; the fail expression restores it.
+set_tests_properties(target.qemu_rejects_flipped_blob PROPERTIES
+                     FIXTURES_REQUIRED "target_image;target_corrupted_blob" TIMEOUT 60 LABELS target
+                     PASS_REGULAR_EXPRESSION "error slot 0: crc_mismatch" FAIL_REGULAR_EXPRESSION "CMake Error")
+
+# The symbol check must be able to fail: on a host program, which links the heap,
+# operator new and exception support, it has to name them.
+add_test(NAME target.image_check_rejects_heap
+         COMMAND "${CMAKE_COMMAND}" "-DIMAGE=$<TARGET_FILE:mqrbf>" -DNM=${CMAKE_NM}
+                 -P "${PROJECT_SOURCE_DIR}/cmake/CheckFirmwareImage.cmake")
+set_tests_properties(target.image_check_rejects_heap PROPERTIES
+                     PASS_REGULAR_EXPRESSION "links forbidden symbols:.*_Znw.*__cxa_throw.*malloc")
+
+set_tests_properties(target.image_check_rejects_heap PROPERTIES LABELS target)

@@ -1,0 +1,345 @@
+// sample, plot, export --format ros-yaml, pareto --plot and the API example, run as a
+// user runs them: exit status, stdout, stderr, and the files they write, decoded.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "cli_support.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+using mqrbf::testing::Outcome;
+using mqrbf::testing::run_command;
+using mqrbf::testing::slurp;
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> lines;
+  std::stringstream in(text);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<double> numbers_of(const std::string& csv_line) {
+  std::vector<double> values;
+  std::stringstream in(csv_line);
+  for (std::string field; std::getline(in, field, ',');) {
+    double x = NAN;
+    std::from_chars(field.data(), field.data() + field.size(), x);
+    values.push_back(x);
+  }
+  return values;
+}
+
+std::uint32_t big_endian_u32(const std::string& bytes, std::size_t at) {
+  std::uint32_t v = 0;
+  for (std::size_t i = 0; i < 4; ++i) v = (v << 8) | static_cast<unsigned char>(bytes[at + i]);
+  return v;
+}
+
+class Ux : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    suite_dir_ = fs::temp_directory_path() / ("mqrbf_ux_" + std::to_string(::getpid()));
+    fs::create_directories(suite_dir_);
+    // The task's own intervals: fast, and the plan carries the task's limits.
+    const Outcome r = execute(std::string(MQRBF_TOOL) + " plan " + example("puma560.yaml") + " --as-given -o " +
+                              plan().string());
+    ASSERT_EQ(r.status, 0) << r.err;
+  }
+  static void TearDownTestSuite() { fs::remove_all(suite_dir_); }
+
+  void SetUp() override {
+    dir_ = suite_dir_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    fs::create_directories(dir_);
+  }
+
+  static Outcome execute(const std::string& command_line) { return run_command(command_line, suite_dir_); }
+  static Outcome run(const std::string& arguments) { return execute(std::string(MQRBF_TOOL) + " " + arguments); }
+
+  static std::string example(const std::string& name) { return std::string(MQRBF_SOURCE_DIR) + "/examples/" + name; }
+  static fs::path plan() { return suite_dir_ / "puma.plan.json"; }
+
+  fs::path write(const std::string& name, const std::string& text) const {
+    const fs::path path = dir_ / name;
+    std::ofstream(path, std::ios::binary) << text;
+    return path;
+  }
+  // The PUMA plan with a change to its JSON.
+  template <typename Edit>
+  fs::path edited_plan(const std::string& name, Edit edit) const {
+    nlohmann::ordered_json json = nlohmann::ordered_json::parse(slurp(plan()));
+    edit(json);
+    return write(name, json.dump(2));
+  }
+
+  static void expect_bad_input(const Outcome& r, const std::string& mention) {
+    EXPECT_EQ(r.status, 2) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_NE(r.err.find(mention), std::string::npos) << "expected '" << mention << "' in: " << r.err;
+    ASSERT_FALSE(r.err.empty());
+    EXPECT_EQ(r.err.rfind("mqrbf: ", 0), 0u) << r.err;
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;  // one line
+  }
+  // Nothing at the output path, and no temporary left beside it.
+  void expect_no_output(const fs::path& path) const {
+    EXPECT_FALSE(fs::exists(path)) << path;
+    for (const auto& entry : fs::directory_iterator(path.parent_path())) {
+      EXPECT_EQ(entry.path().filename().string().find(path.filename().string()), std::string::npos) << entry.path();
+    }
+  }
+
+  static void expect_png_of_size(const fs::path& path, std::uint32_t width, std::uint32_t height) {
+    const std::string png = slurp(path);
+    ASSERT_GE(png.size(), 33u) << path;
+    EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+    EXPECT_EQ(png.substr(12, 4), "IHDR");  // the first chunk, 13 bytes from offset 16
+    EXPECT_EQ(big_endian_u32(png, 16), width);
+    EXPECT_EQ(big_endian_u32(png, 20), height);
+    EXPECT_GT(png.size(), 10'000u) << "too small to hold four panels of curves";
+  }
+
+  static inline fs::path suite_dir_;
+  fs::path dir_;
+};
+
+// --- sample -------------------------------------------------------------------------
+
+TEST_F(Ux, SampleWritesTheHeaderAndOneRowPerTick) {
+  const Outcome r = run("sample " + plan().string() + " --rate 1000");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const std::vector<std::string> lines = lines_of(r.out);
+  ASSERT_EQ(lines.size(), 1u + 9098u);  // t = 0 … 9.097 s, T = 9.0971 s
+  EXPECT_EQ(lines[0].rfind("t [s],q1 [deg],q1' [deg/s],q1'' [deg/s^2],q1''' [deg/s^3],q2 [deg]", 0), 0u);
+  // The first row is the first waypoint at rest; the last row is at 9.097 s.
+  const std::vector<double> first = numbers_of(lines[1]);
+  const double waypoint[6] = {-10, 20, 15, 150, 30, 120};
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(first[static_cast<std::size_t>(1 + 4 * j)], waypoint[j], 1e-9);
+    EXPECT_NEAR(first[static_cast<std::size_t>(2 + 4 * j)], 0.0, 1e-9);
+  }
+  EXPECT_EQ(numbers_of(lines.back())[0], 9.097);
+
+  const fs::path csv = dir_ / "puma.csv";
+  ASSERT_EQ(run("sample " + plan().string() + " --rate 1000 -o " + csv.string()).status, 0);
+  EXPECT_EQ(slurp(csv), r.out);
+}
+
+// A blob sampled by the firmware's evaluator in its own format, against the plan in double.
+void expect_blob_samples_near_plan(const Outcome& from_blob, const Outcome& from_plan, double relative) {
+  ASSERT_EQ(from_blob.status, 0) << from_blob.err;
+  ASSERT_EQ(from_plan.status, 0) << from_plan.err;
+  const std::vector<std::string> blob_lines = lines_of(from_blob.out);
+  const std::vector<std::string> plan_lines = lines_of(from_plan.out);
+  ASSERT_EQ(blob_lines.size(), plan_lines.size());
+  EXPECT_EQ(blob_lines[0], plan_lines[0]);  // the plan's joints are q1 … q6, like a blob's
+  for (std::size_t i = 1; i < blob_lines.size(); i += 50) {
+    const std::vector<double> b = numbers_of(blob_lines[i]);
+    const std::vector<double> p = numbers_of(plan_lines[i]);
+    ASSERT_EQ(b.size(), p.size());
+    EXPECT_EQ(b[0], p[0]);  // the same exact tick times
+    for (std::size_t c = 1; c < b.size(); ++c) {
+      EXPECT_NEAR(b[c], p[c], relative * (100.0 + std::abs(p[c]))) << i << "," << c;
+    }
+  }
+}
+
+TEST_F(Ux, SampleOfABlobIsTheFirmwaresEvaluationOfThePlan) {
+  const Outcome from_plan = run("sample " + plan().string() + " --rate 500");
+  for (const auto& [scalar, relative] : {std::pair{"double", 1e-11}, std::pair{"float", 1e-5}}) {
+    const fs::path blob = dir_ / (std::string(scalar) + ".mqt");
+    const Outcome exported = run("export " + plan().string() + " --scalar " + scalar + " -o " + blob.string());
+    ASSERT_EQ(exported.status, 0) << exported.err;
+    expect_blob_samples_near_plan(run("sample " + blob.string() + " --rate 500"), from_plan, relative);
+  }
+}
+
+TEST_F(Ux, SampleOfABlobNeedsAWholeNanosecondPeriodAndAFloatingPointFormat) {
+  const fs::path blob = dir_ / "puma.mqt";
+  ASSERT_EQ(run("export " + plan().string() + " --format blob --scalar double -o " + blob.string()).status, 0);
+  expect_bad_input(run("sample " + blob.string() + " --rate 3"), "--rate");
+  const fs::path fixed = dir_ / "fixed.mqt";
+  const Outcome exported = run("export " + plan().string() + " --scalar q8.23 --position-tolerance 1000 "
+                               "--derivative-tolerance 1000 -o " + fixed.string());
+  ASSERT_EQ(exported.status, 0) << exported.err;
+  expect_bad_input(run("sample " + fixed.string()), "fixed.mqt: a fixed-point blob");
+}
+
+TEST_F(Ux, SampleBadInput) {
+  expect_bad_input(run("sample " + (dir_ / "nope.json").string()), "nope.json: cannot open");
+  expect_bad_input(run("sample " + write("broken.json", "{\"kernel\": ").string()), "broken.json: invalid JSON");
+  expect_bad_input(run("sample " + write("empty.json", "").string()), "empty.json");
+  // A blob's magic with nothing valid after it.
+  expect_bad_input(run("sample " + write("bad.mqt", std::string("MQRB") + std::string(60, '\x01')).string()),
+                   "bad.mqt: ");
+  for (const char* rate : {"0", "-5", "1e12"}) expect_bad_input(run("sample " + plan().string() + " --rate " + rate), "--rate");
+  expect_bad_input(run("sample " + plan().string() + " --rate fast"), "--rate");
+  expect_bad_input(run("sample"), "input");
+  const fs::path out = dir_ / "never.csv";
+  expect_bad_input(run("sample " + plan().string() + " --rate 0 -o " + out.string()), "--rate");
+  expect_no_output(out);
+}
+
+// --- plot ---------------------------------------------------------------------------
+
+TEST_F(Ux, PlotDrawsAPngOfTheRequestedSize) {
+  const fs::path png = dir_ / "puma.png";
+  const Outcome r = run("plot " + plan().string() + " -o " + png.string() + " --size 800,1000");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(r.out.empty() && r.err.empty()) << r.out << r.err;
+  expect_png_of_size(png, 800, 1000);
+}
+
+TEST_F(Ux, PlotSvgHasFourPanelsLimitsAndPeaks) {
+  const fs::path svg = dir_ / "puma.svg";
+  const Outcome r = run("plot " + plan().string() + " -o " + svg.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string text = slurp(svg);
+  EXPECT_NE(text.find("<svg"), std::string::npos);
+  EXPECT_NE(text.find("</svg>"), std::string::npos);
+  for (const char* label : {"position q [deg]", "velocity q' [deg/s]", "acceleration q'' [deg/s^2]",
+                            "jerk q''' [deg/s^3]", "max |q'''| = ", "% of limit", "waypoints", "limits"}) {
+    EXPECT_NE(text.find(label), std::string::npos) << label;
+  }
+  EXPECT_NE(text.find("stroke-dasharray"), std::string::npos) << "no dashed limit lines";
+}
+
+TEST_F(Ux, PlotOfAPlanWithoutLimitsSaysSo) {
+  const fs::path unlimited = edited_plan("unlimited.json", [](auto& json) { json.erase("limits"); });
+  const fs::path svg = dir_ / "unlimited.svg";
+  const Outcome r = run("plot " + unlimited.string() + " -o " + svg.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::string text = slurp(svg);
+  EXPECT_NE(text.find("no limits in the plan"), std::string::npos);
+  EXPECT_EQ(text.find("% of limit"), std::string::npos);
+}
+
+TEST_F(Ux, PlotComparesPlansOfTheSameUnits) {
+  const fs::path other = edited_plan("other.json", [](auto& json) { json["name"] = "other"; });
+  const fs::path png = dir_ / "compare.png";
+  const Outcome r = run("plot " + plan().string() + " --compare " + other.string() + " -o " + png.string() +
+                        " --size 600,800");
+  ASSERT_EQ(r.status, 0) << r.err;
+  expect_png_of_size(png, 600, 800);
+
+  const fs::path radians = edited_plan("radians.json", [](auto& json) { json["units"] = "rad"; });
+  const fs::path refused = dir_ / "refused.png";
+  expect_bad_input(run("plot " + plan().string() + " --compare " + radians.string() + " -o " + refused.string()),
+                   "radians.json: units");
+  expect_no_output(refused);
+}
+
+TEST_F(Ux, PlotBadInput) {
+  const fs::path png = dir_ / "out.png";
+  expect_bad_input(run("plot " + (dir_ / "nope.json").string() + " -o " + png.string()), "nope.json");
+  expect_bad_input(run("plot " + write("broken.json", "[1, 2").string() + " -o " + png.string()), "broken.json");
+  expect_bad_input(run("plot " + plan().string() + " -o " + (dir_ / "out.jpg").string()), "-o");
+  expect_bad_input(run("plot " + plan().string() + " -o " + png.string() + " --size 800"), "--size");
+  expect_bad_input(run("plot " + plan().string() + " -o " + png.string() + " --size 10,10"), "--size");
+  expect_bad_input(run("plot " + plan().string()), "--output");
+  expect_bad_input(run("plot " + plan().string() + " -o " + (dir_ / "no/such/dir/out.png").string()), "out.png");
+  expect_no_output(png);
+}
+
+TEST_F(Ux, PlotWithoutGnuplotSaysWhatToInstall) {
+  const fs::path png = dir_ / "out.png";
+  expect_bad_input(execute("MQRBF_GNUPLOT=/nonexistent/gnuplot " + std::string(MQRBF_TOOL) + " plot " +
+                           plan().string() + " -o " + png.string()),
+                   "not found; plots need gnuplot (Debian package gnuplot-nox");
+  expect_no_output(png);
+  // A gnuplot that fails leaves no file either.
+  expect_bad_input(execute("MQRBF_GNUPLOT=false " + std::string(MQRBF_TOOL) + " plot " + plan().string() + " -o " +
+                           png.string()),
+                   "false: failed (exit status 1)");
+  expect_no_output(png);
+}
+
+TEST_F(Ux, ParetoPlotsTheFront) {
+  const fs::path png = dir_ / "front.png";
+  const fs::path csv = dir_ / "front.csv";
+  const Outcome r = run("pareto " + example("puma560.yaml") + " --population 8 --generations 2 -q -o " + csv.string() +
+                        " --plot " + png.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  expect_png_of_size(png, 1200, 800);
+  EXPECT_TRUE(fs::exists(csv));
+  // The image name is checked before the search runs.
+  expect_bad_input(run("pareto " + example("puma560.yaml") + " -q --plot " + (dir_ / "front.gif").string()), "--plot");
+}
+
+// --- export --format ros-yaml -------------------------------------------------------
+
+TEST_F(Ux, RosYamlLoadsAndMatchesSampleAtTheSameRate) {
+  const fs::path yaml = dir_ / "puma.yaml";
+  const Outcome r = run("export " + plan().string() + " --format ros-yaml --rate 200 -o " + yaml.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  const Outcome sampled = run("sample " + plan().string() + " --rate 200");
+  ASSERT_EQ(sampled.status, 0) << sampled.err;
+  const std::vector<std::string> rows = lines_of(sampled.out);
+
+  const YAML::Node root = YAML::LoadFile(yaml.string());
+  const YAML::Node names = root["joint_names"];
+  ASSERT_EQ(names.size(), 6u);
+  EXPECT_EQ(names[5].as<std::string>(), "q6");
+  const YAML::Node points = root["points"];
+  ASSERT_EQ(points.size() + 1, rows.size());
+  const double radians = std::numbers::pi / 180.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const std::vector<double> row = numbers_of(rows[i + 1]);
+    const YAML::Node time = points[i]["time_from_start"];
+    EXPECT_NEAR(time["sec"].as<double>() + 1e-9 * time["nanosec"].as<double>(), row[0], 1e-12);
+    const char* keys[3] = {"positions", "velocities", "accelerations"};
+    for (std::size_t k = 0; k < 3; ++k) {
+      for (std::size_t j = 0; j < 6; ++j) {
+        const double expected = row[1 + 4 * j + k] * radians;
+        EXPECT_NEAR(points[i][keys[k]][j].as<double>(), expected, 1e-12 * (1.0 + std::abs(expected))) << i;
+      }
+    }
+  }
+}
+
+TEST_F(Ux, RosYamlBadInput) {
+  const fs::path yaml = dir_ / "out.yaml";
+  expect_bad_input(run("export " + plan().string() + " --format ros-yml -o " + yaml.string()), "--format");
+  expect_bad_input(run("export " + plan().string() + " --format ros-yaml --rate 0 -o " + yaml.string()), "--rate");
+  expect_bad_input(run("export " + (dir_ / "nope.json").string() + " --format ros-yaml -o " + yaml.string()),
+                   "nope.json");
+  expect_no_output(yaml);
+}
+
+// --- the C++ API example ------------------------------------------------------------
+
+TEST_F(Ux, ApiExamplePlansToTheLastWaypoint) {
+  const Outcome r = execute(MQRBF_API_EXAMPLE);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> lines = lines_of(r.out);
+  ASSERT_GE(lines.size(), 3u) << r.out;
+  EXPECT_EQ(lines[0].rfind("planned: T = 9.0971 s", 0), 0u) << lines[0];
+  EXPECT_EQ(lines[1], "samples: 9098 at 1000 Hz");
+  // The last line is q(T): Table 4's last waypoint.
+  std::stringstream last(lines.back().substr(lines.back().find("q =") + 3));
+  const double waypoint[6] = {55, 35, 30, 10, 70, 25};
+  for (const double expected : waypoint) {
+    double q = NAN;
+    last >> q;
+    EXPECT_NEAR(q, expected, 1e-4);
+  }
+  EXPECT_NE(lines.back().find("t =  9.0971 s"), std::string::npos) << lines.back();
+}
+
+}  // namespace
