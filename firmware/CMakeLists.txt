@@ -13,3 +13,13 @@ target_compile_options(mqrbf_firmware PRIVATE -fno-exceptions -fno-rtti)
 if(COMMAND mqrbf_set_warnings)
   mqrbf_set_warnings(mqrbf_firmware)
 endif()
+
+# The control loop and the drive protocol (docs/can-protocol.md): they talk to the bus
+# and the clock only through the HAL interfaces.
+target_sources(mqrbf_firmware PRIVATE
+  src/bus_load.cpp
+  src/control_loop.cpp
+  src/drive_protocol.cpp
+  src/drive_units.cpp
+  src/stop_ramp.cpp)
+target_link_libraries(mqrbf_firmware PUBLIC mqrbf::hal)

@@ -50,3 +50,17 @@ target_sources(mqrbf PRIVATE
   cli/gnuplot.cpp
   cli/plot_command.cpp
   cli/sample_command.cpp)
+
+# Simulated joint drives (library: `mqrbf drive-sim` and the control loop's unit tests).
+add_library(mqrbf_drive_sim src/drive_sim.cpp)
+add_library(mqrbf::drive_sim ALIAS mqrbf_drive_sim)
+target_include_directories(mqrbf_drive_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(mqrbf_drive_sim PUBLIC mqrbf::firmware)
+mqrbf_set_warnings(mqrbf_drive_sim)
+
+# The Linux controller and the simulated drives on SocketCAN: mqrbf run, mqrbf drive-sim.
+target_sources(mqrbf PRIVATE
+  cli/can_options.cpp
+  cli/drive_sim_command.cpp
+  cli/run_command.cpp)
+target_link_libraries(mqrbf PRIVATE mqrbf::drive_sim mqrbf::hal_linux)

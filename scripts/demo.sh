@@ -7,3 +7,18 @@ scripts/setup.sh
 cmake --preset default >/dev/null
 cmake --build --preset default --target mqrbf >/dev/null
 build/bin/mqrbf analyze examples/puma560.yaml
+
+# The controller on (virtual) CAN: plan, export a float blob, and run it on six
+# simulated drives over vcan0 (inside the small VM where this kernel has no CAN). The
+# run summary ends with each joint's tracking error as the drives' TPDO1 report it.
+demo=$(mktemp -d "${TMPDIR:-/tmp}/mqrbf-demo.XXXXXX")
+trap 'rm -rf "$demo"' EXIT
+build/bin/mqrbf plan examples/puma560.yaml --total-time 9.0971 -o "$demo/puma.plan.json" 2>/dev/null
+build/bin/mqrbf export "$demo/puma.plan.json" --format blob --scalar float -o "$demo/puma.mqt"
+scripts/run-in-vcan-vm.sh bash -c '
+  build/bin/mqrbf drive-sim --iface vcan0 --nodes 1-6 >/dev/null 2>&1 &
+  sleep 1
+  build/bin/mqrbf run "$0" --iface vcan0 --profile fd --period 1ms
+  status=$?
+  wait
+  exit $status' "$demo/puma.mqt"

@@ -11,13 +11,13 @@
 # report the command's status before the timeout, fails loudly: exit 125.
 #
 # MQRBF_VCAN_MODE=auto|direct|vm  (default auto) forces one way.
-# MQRBF_VM_TIMEOUT=<seconds>       (default 170) limit for the whole VM run.
+# MQRBF_VM_TIMEOUT=<seconds>       (default 420) limit for the whole VM run.
 # MQRBF_VM_ACCEL=tcg|kvm           (default tcg) qemu accelerator.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 mode=${MQRBF_VCAN_MODE:-auto}
-timeout_s=${MQRBF_VM_TIMEOUT:-170}
+timeout_s=${MQRBF_VM_TIMEOUT:-420}
 accel=${MQRBF_VM_ACCEL:-tcg}
 
 die() { echo "run-in-vcan-vm: $*" >&2; exit 125; }

@@ -39,3 +39,6 @@ add_subdirectory(firmware)
 # package built against by a consumer project (label `package`).
 add_subdirectory(ux)
 add_subdirectory(package)
+
+# The control loop, drive protocol and simulated drives (tests/control, vcan integration).
+add_subdirectory(control)

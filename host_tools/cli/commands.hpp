@@ -27,6 +27,8 @@ Runner add_inspect_command(CLI::App& app);
 Runner add_verify_command(CLI::App& app);
 Runner add_sample_command(CLI::App& app);
 Runner add_plot_command(CLI::App& app);
+Runner add_run_command(CLI::App& app);
+Runner add_drive_sim_command(CLI::App& app);
 
 // Prints "mqrbf: <message>" as one line on stderr and returns the exit code.
 int report_error(const std::string& message, ExitCode code);

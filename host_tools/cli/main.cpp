@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   add(add_verify_command(app));
   add(add_sample_command(app));
   add(add_plot_command(app));
+  add(add_run_command(app));
+  add(add_drive_sim_command(app));
 
   try {
     app.parse(argc, argv);

@@ -1,0 +1,92 @@
+#include "can_options.hpp"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <string_view>
+
+#include "mqrbf/drive_protocol.hpp"
+
+namespace mqrbf::cli {
+namespace {
+
+bool parse_node(std::string_view text, std::uint32_t& out) {
+  const char* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, out);
+  return !text.empty() && ec == std::errc{} && ptr == end && control::is_node_id(out);
+}
+
+}  // namespace
+
+planner::Result<std::vector<std::uint8_t>> parse_nodes(const std::string& text, const std::string& flag) {
+  const planner::Error bad{flag + ": '" + text + "' is not a node list (e.g. 1-6 or 1,2,5; node-ids 1-127)"};
+  std::vector<std::uint8_t> nodes;
+  std::string_view rest = text;
+  while (!rest.empty()) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+    std::uint32_t first = 0;
+    std::uint32_t last = 0;
+    if (const std::size_t dash = item.find('-'); dash != std::string_view::npos) {
+      if (!parse_node(item.substr(0, dash), first) || !parse_node(item.substr(dash + 1), last) || last < first) {
+        return bad;
+      }
+    } else if (!parse_node(item, first)) {
+      return bad;
+    } else {
+      last = first;
+    }
+    for (std::uint32_t node = first; node <= last; ++node) {
+      if (std::find(nodes.begin(), nodes.end(), node) != nodes.end()) {
+        return planner::Error{flag + ": node " + std::to_string(node) + " is listed twice"};
+      }
+      nodes.push_back(static_cast<std::uint8_t>(node));
+    }
+  }
+  if (nodes.empty()) {
+    return bad;
+  }
+  return nodes;
+}
+
+planner::Result<hal::Nanoseconds> parse_duration(const std::string& text, const std::string& flag) {
+  const planner::Error bad{flag + ": '" + text + "' is not a duration (e.g. 1ms, 500us, 2.5ms, 0.1s)"};
+  struct Unit {
+    std::string_view suffix;
+    double ns;
+  };
+  constexpr Unit units[] = {{"ns", 1.0}, {"us", 1e3}, {"ms", 1e6}, {"s", 1e9}};
+  for (const Unit& unit : units) {
+    if (text.size() <= unit.suffix.size() || !text.ends_with(unit.suffix)) {
+      continue;
+    }
+    const std::string_view number(text.data(), text.size() - unit.suffix.size());
+    double value = 0.0;
+    const auto [ptr, ec] = std::from_chars(number.data(), number.data() + number.size(), value);
+    if (ec != std::errc{} || ptr != number.data() + number.size() || !(value > 0.0) || !std::isfinite(value)) {
+      return bad;
+    }
+    const double ns = value * unit.ns;
+    if (ns > 1e15 || std::fabs(ns - std::round(ns)) > 1e-6 * ns) {
+      return planner::Error{flag + ": '" + text + "' is not a whole number of nanoseconds"};
+    }
+    return static_cast<hal::Nanoseconds>(std::llround(ns));
+  }
+  return bad;
+}
+
+std::string format_duration(hal::Nanoseconds ns) {
+  char text[32];
+  if (ns >= hal::kNanosecondsPerMillisecond) {
+    std::snprintf(text, sizeof text, "%.3f ms", static_cast<double>(ns) / 1e6);
+  } else if (ns >= hal::kNanosecondsPerMicrosecond) {
+    std::snprintf(text, sizeof text, "%.1f us", static_cast<double>(ns) / 1e3);
+  } else {
+    std::snprintf(text, sizeof text, "%lld ns", static_cast<long long>(ns));
+  }
+  return text;
+}
+
+}  // namespace mqrbf::cli

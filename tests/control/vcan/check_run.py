@@ -1,0 +1,254 @@
+#!/usr/bin/env python3
+"""Checks one `mqrbf run` + `mqrbf drive-sim` session on vcan0 against independent truth.
+
+Written from docs/can-protocol.md alone: it decodes the candump capture itself and does
+not use the project's decoder. The reference setpoints are `mqrbf sample` of the plan
+(the planner's double evaluation), scaled and rounded to drive counts here.
+"""
+import argparse
+import csv
+import re
+import struct
+import sys
+
+failures = []
+FD_SETPOINT = struct.Struct("<4i")
+
+
+def fail(message):
+    failures.append(message)
+    if len(failures) <= 20:
+        print("FAIL: " + message, file=sys.stderr)
+
+
+def counts(x, scale):
+    y = x * scale
+    return int(y + 0.5) if y >= 0 else -int(-y + 0.5)
+
+
+def read_task(path):
+    """Final waypoint and limits from the task YAML (the few lines this needs)."""
+    text = open(path).read()
+    rows = re.findall(r"^\s*-\s*\[([^\]]*)\]", text, re.M)
+    final = [float(x) for x in rows[-1].split(",")]
+    limits = {}
+    for kind in ("velocity", "acceleration", "jerk"):
+        m = re.search(r"^\s*" + kind + r":\s*\[([^\]]*)\]", text, re.M)
+        limits[kind] = [float(x) for x in m.group(1).split(",")]
+    return final, limits
+
+
+def read_reference(path, joints):
+    ref = []
+    with open(path) as f:
+        reader = csv.reader(f)
+        next(reader)
+        for row in reader:
+            values = [float(x) for x in row[1:]]
+            ref.append([values[4 * j:4 * j + 4] for j in range(joints)])
+    return ref
+
+
+def read_sim(path):
+    """sim.csv: node,sync,counter,frames,position,velocity,acceleration,jerk,actual as ints."""
+    with open(path) as f:
+        next(f)
+        return [[int(x) for x in line.split(",")] for line in f]
+
+
+def read_run_summary(path):
+    text = open(path).read()
+    summary = {"text": text}
+    m = re.search(r"^ticks: (\d+), late ticks: (\d+).*worst lateness: ([0-9.]+ \w+)", text, re.M)
+    if m:
+        summary["ticks"], summary["late"], summary["worst"] = int(m.group(1)), int(m.group(2)), m.group(3)
+    m = re.search(r"^state: (\S+)", text, re.M)
+    summary["state"] = m.group(1) if m else None
+    m = re.search(r"^bus load: ([0-9.]+) %", text, re.M)
+    summary["load"] = float(m.group(1)) if m else None
+    return summary
+
+
+def check_setpoints(sim_rows, ref, final, scale, ticks, joints, zero_feedforward):
+    """Every decoded setpoint against the reference at its tick, within one count.
+
+    Within one count of the rounded reference: |decoded − x·scale| ≤ 1.5.
+    """
+    last_tick = len(ref) - 1
+    by_node = {}
+    for r in sim_rows:
+        by_node.setdefault(r[0], []).append(r)
+    for node in range(1, joints + 1):
+        rows = by_node.get(node, [])
+        if len(rows) != ticks:
+            fail(f"node {node}: decoded {len(rows)} setpoints, the loop ran {ticks} ticks")
+        held = [final[node - 1] * scale, 0.0, 0.0, 0.0]
+        for k, r in enumerate(rows):
+            sync = r[1]
+            if sync != k or r[2] != sync % 240 + 1:
+                fail(f"node {node}: row {k} has SYNC {sync} counter {r[2]}: a SYNC was missed")
+                break
+            want = [x * scale for x in ref[sync][node - 1]] if sync <= last_tick else held
+            if zero_feedforward:
+                want = want[:2] + [0.0, 0.0]
+            if (abs(r[4] - want[0]) > 1.5 or abs(r[5] - want[1]) > 1.5 or abs(r[6] - want[2]) > 1.5
+                    or abs(r[7] - want[3]) > 1.5):
+                fail(f"node {node} tick {sync}: decoded {r[4:8]}, reference {want}")
+        if rows and rows[-1][4] != counts(final[node - 1], scale):
+            fail(f"node {node}: ends at {rows[-1][4]} counts, final waypoint {final[node - 1]}")
+
+
+def parse_candump(path):
+    """candump -L lines: (time) iface ID#DATA (classic) or ID##F DATA (FD, F = flags)."""
+    frames = []
+    for line in open(path):
+        parts = line.split()
+        if len(parts) != 3:
+            continue
+        ident, _, data = parts[2].partition("#")
+        fd = data.startswith("#")
+        flags = int(data[1], 16) if fd else 0
+        payload = bytes.fromhex(data[2:] if fd else data)
+        frames.append((int(ident, 16), fd, flags, payload))
+    return frames
+
+
+def check_capture(frames, profile, joints, sim_rows, ticks, log_first=5):
+    """IDs, lengths and payloads as docs/can-protocol.md lays them out."""
+    nodes = range(1, joints + 1)
+    allowed = {0x000, 0x080} | {base + n for n in nodes for base in (0x180, 0x200, 0x300, 0x580, 0x600, 0x700)}
+    decoded = {}  # (node, tick) -> [position, velocity, acceleration, jerk]
+    tick = -1
+    syncs = 0
+    nmt = []
+    for ident, fd, flags, p in frames:
+        if ident not in allowed:
+            fail(f"unexpected identifier 0x{ident:03X}")
+            continue
+        if ident == 0x080:
+            if fd or len(p) != 1 or p[0] != (syncs % 240) + 1:
+                fail(f"SYNC {syncs}: {p.hex()} (expected counter {(syncs % 240) + 1})")
+            tick = syncs
+            syncs += 1
+        elif ident == 0x000:
+            if fd or len(p) != 2 or p[0] not in (0x01, 0x02) or p[1] not in nodes:
+                fail(f"NMT {p.hex()}")
+            nmt.append((p[0], p[1], syncs))
+        elif 0x201 <= ident <= 0x27F:
+            node = ident - 0x200
+            if profile == "fd":
+                if not fd or flags & 1 != 1 or len(p) != 16:
+                    fail(f"FD setpoint 0x{ident:03X}: fd={fd} flags={flags} len={len(p)}")
+                    continue
+                decoded[(node, tick)] = list(FD_SETPOINT.unpack(p))
+            else:
+                if fd or len(p) != 8:
+                    fail(f"RPDO1 0x{ident:03X}: fd={fd} len={len(p)}")
+                    continue
+                decoded[(node, tick)] = list(struct.unpack("<2i", p)) + [None, None]
+        elif 0x301 <= ident <= 0x37F:
+            if profile != "cia402-ff" or fd or len(p) != 8:
+                fail(f"RPDO2 0x{ident:03X} in profile {profile}")
+        elif 0x181 <= ident <= 0x1FF:
+            if fd or len(p) != 7:
+                fail(f"TPDO1 0x{ident:03X} len {len(p)}")
+            else:
+                _, status, counter = struct.unpack("<iHB", p)
+                if not 1 <= counter <= 240 or status & 0x7 != 0x7:
+                    fail(f"TPDO1 0x{ident:03X}: status 0x{status:04X} counter {counter}")
+        elif 0x701 <= ident <= 0x77F:
+            if fd or len(p) != 1 or p[0] not in (0x00, 0x04, 0x05, 0x7F):
+                fail(f"heartbeat 0x{ident:03X}: {p.hex()}")
+        elif 0x601 <= ident <= 0x67F:
+            if p != bytes([0x2F, 0x00, 0x18, 0x02, p[4], 0, 0, 0]) or not 1 <= p[4] <= 240:
+                fail(f"SDO request 0x{ident:03X}: {p.hex()}")
+        elif 0x581 <= ident <= 0x5FF:
+            if p != bytes([0x60, 0x00, 0x18, 0x02, 0, 0, 0, 0]):
+                fail(f"SDO response 0x{ident:03X}: {p.hex()}")
+    if syncs != ticks:
+        fail(f"capture has {syncs} SYNCs, the loop ran {ticks} ticks")
+    starts = [n for c, n, s in nmt if c == 0x01 and s == 0]
+    stops = [n for c, n, s in nmt if c == 0x02 and s == syncs]
+    if sorted(starts) != list(nodes) or sorted(stops) != list(nodes):
+        fail(f"NMT start before the first SYNC {starts}, stop after the last {stops}")
+    # What the drives decoded is what was on the wire, tick by tick.
+    mismatches = 0
+    for r in sim_rows:
+        key = (r[0], r[1])
+        wire = decoded.get(key)
+        got = r[4:8]
+        if wire is None or any(w is not None and w != g for w, g in zip(wire, got)):
+            mismatches += 1
+            if mismatches <= log_first:
+                fail(f"node {key[0]} tick {key[1]}: on the wire {wire}, drive decoded {got}")
+    if mismatches:
+        fail(f"{mismatches} setpoints differ between the capture and the drives")
+    return syncs, len(decoded)
+
+
+def check_stop(run_rows, limits, scale, period_s, joints):
+    """Every setpoint sent from the stop on is within the joint's limits and continuous."""
+    stop = next((i for i, r in enumerate(run_rows) if r["state"] == "stopping"), None)
+    if stop is None:
+        fail("no tick was sent in state stopping")
+        return None
+    for i in range(max(stop, 1), len(run_rows)):
+        now, before = run_rows[i], run_rows[i - 1]
+        for j in range(1, joints + 1):
+            v, a, jk = (int(now[f"{q}{j}"]) for q in ("velocity", "acceleration", "jerk"))
+            vmax, amax, jmax = (limits[k][j - 1] * scale for k in ("velocity", "acceleration", "jerk"))
+            if abs(v) > vmax + 1 or abs(a) > amax + 1 or abs(jk) > jmax + 1:
+                fail(f"tick {now['tick']} joint {j}: v {v} a {a} j {jk} counts beyond the limits")
+            dv = abs(v - int(before[f"velocity{j}"]))
+            da = abs(a - int(before[f"acceleration{j}"]))
+            if dv > amax * period_s + 2 or da > jmax * period_s + 2:
+                fail(f"tick {now['tick']} joint {j}: jump dv {dv} da {da} counts")
+    last = run_rows[-1]
+    for j in range(1, joints + 1):
+        if int(last[f"velocity{j}"]) != 0 or int(last[f"acceleration{j}"]) != 0:
+            fail(f"joint {j} not at rest at the end of the stop")
+    return int(run_rows[stop]["tick"])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--task", required=True)
+    ap.add_argument("--reference")
+    ap.add_argument("--sim")
+    ap.add_argument("--run-summary", required=True)
+    ap.add_argument("--run-log")
+    ap.add_argument("--candump")
+    ap.add_argument("--profile", default="fd")
+    ap.add_argument("--scale", type=float, default=1000.0)
+    ap.add_argument("--period-ms", type=float, default=1.0)
+    ap.add_argument("--joints", type=int, default=6)
+    ap.add_argument("--zero-feedforward", action="store_true", help="cia402: RPDO1 only, no a and j")
+    ap.add_argument("--expect", choices=("finished", "stop"), default="finished")
+    args = ap.parse_args()
+
+    final, limits = read_task(args.task)
+    summary = read_run_summary(args.run_summary)
+    print(summary["text"], end="")
+    ticks = summary.get("ticks")
+    if ticks is None:
+        fail("no summary from mqrbf run")
+        return 1
+    sim_rows = read_sim(args.sim) if args.sim else []
+    if args.expect == "finished":
+        if summary["state"] != "finished":
+            fail(f"run ended in state {summary['state']}")
+        ref = read_reference(args.reference, args.joints)
+        check_setpoints(sim_rows, ref, final, args.scale, ticks, args.joints, args.zero_feedforward)
+    else:
+        run_rows = list(csv.DictReader(open(args.run_log)))
+        stop = check_stop(run_rows, limits, args.scale, args.period_ms / 1000, args.joints)
+        print(f"check: controlled stop from tick {stop}, {len(run_rows) - (stop or 0)} ramp ticks within the limits")
+    if args.candump:
+        syncs, setpoints = check_capture(parse_candump(args.candump), args.profile, args.joints, sim_rows, ticks)
+        print(f"check: candump: {syncs} SYNCs, {setpoints} setpoint frames decoded independently")
+    print(f"check: {len(sim_rows)} decoded setpoints, {len(failures)} failures")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
