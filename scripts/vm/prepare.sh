@@ -38,14 +38,24 @@ mkdir -p "$cache"
 exec 9>"$cache/.lock"
 flock 9
 
+# The version Debian's linux-image-amd64 points at, from the apt lists.
+kernel_version_from_apt() {
+  apt-cache depends linux-image-amd64 2>/dev/null |
+    sed -n 's/^ *Depends: linux-image-\(.*\)-amd64$/\1/p' | head -n 1 || true
+}
+
 version=${MQRBF_VM_KERNEL:-}
 if [ -z "$version" ]; then
-  version=$(apt-cache depends linux-image-amd64 2>/dev/null |
-            sed -n 's/^ *Depends: linux-image-\(.*\)-amd64$/\1/p' | head -n 1 || true)
+  version=$(kernel_version_from_apt)
 fi
 if [ -z "$version" ]; then
   # No apt lists (apt-get update never ran): use a kernel fetched before, if any.
   version=$(find "$cache" -maxdepth 1 -name 'kernel-*' -printf '%f\n' | sed 's/^kernel-//' | sort -V | tail -n 1 || true)
+fi
+if [ -z "$version" ] && [ "$(id -u)" -eq 0 ]; then
+  # A fresh machine whose packages were all present never ran apt-get update.
+  apt-get update -q >&2 || true
+  version=$(kernel_version_from_apt)
 fi
 [ -n "$version" ] || die "cannot tell the kernel version: apt-cache depends linux-image-amd64 names none (run apt-get update)"
 
