@@ -401,20 +401,30 @@ std::optional<Error> limits_broken(const Task& task, const Metrics& metrics, con
 
 }  // namespace
 
-Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective& objective, const IntervalBuilder& build,
-                                              const OptimizeOptions& options) {
-  const auto started = std::chrono::steady_clock::now();
+namespace {
+
+// Where both optimisers start: a task whose limits some stretch in time can meet, and
+// the feasible start (or the caller's), scaled to a fixed total time.
+Result<Candidate> starting_point(const Task& task, const Objective& objective, const OptimizeOptions& options) {
   if (!task.limits) {
     return Error{task.source + ": limits: missing; the planner needs velocity, acceleration and jerk limits"};
   }
   if (auto error = hopeless(task)) return *error;
   Result<Candidate> start = options.start ? Result<Candidate>(*options.start) : feasible_start(task);
+  if (start && objective.mode == Objective::Mode::total_time) {
+    stretch(*start, objective.total_time / std::accumulate(start->intervals.begin(), start->intervals.end(), 0.0));
+  }
+  return start;
+}
+
+}  // namespace
+
+Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective& objective, const IntervalBuilder& build,
+                                              const OptimizeOptions& options) {
+  const auto started = std::chrono::steady_clock::now();
+  const Result<Candidate> start = starting_point(task, objective, options);
   if (!start) return start.error();
   std::vector<double> x = start->intervals;
-  if (objective.mode == Objective::Mode::total_time) {
-    const double factor = objective.total_time / std::accumulate(x.begin(), x.end(), 0.0);
-    for (double& h : x) h *= factor;
-  }
   std::vector<double> lower(x.size());
   std::vector<double> upper(x.size());
   for (std::size_t p = 0; p < x.size(); ++p) {
@@ -521,17 +531,9 @@ Result<Candidate> feasible_start(const Task& task) {
 
 Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options) {
   const auto started = std::chrono::steady_clock::now();
-  if (!task.limits) {
-    return Error{task.source + ": limits: missing; the planner needs velocity, acceleration and jerk limits"};
-  }
-  if (auto error = hopeless(task)) return *error;
-  Result<Candidate> start = options.start ? Result<Candidate>(*options.start) : feasible_start(task);
+  const Result<Candidate> start = starting_point(task, objective, options);
   if (!start) return start.error();
-  Candidate initial = *start;
-  if (objective.mode == Objective::Mode::total_time) {
-    const double total = std::accumulate(initial.intervals.begin(), initial.intervals.end(), 0.0);
-    stretch(initial, objective.total_time / total);
-  }
+  const Candidate& initial = *start;
 
   Problem problem(task, objective, options);
   const auto variables = static_cast<unsigned>(problem.variables());
