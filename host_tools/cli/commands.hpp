@@ -33,4 +33,8 @@ Runner add_drive_sim_command(CLI::App& app);
 // Prints "mqrbf: <message>" as one line on stderr and returns the exit code.
 int report_error(const std::string& message, ExitCode code);
 
+// Writes text to stdout (path "" or "-") or whole to the file, never half of it;
+// returns the exit code.
+int write_output(const std::string& path, const std::string& text);
+
 }  // namespace mqrbf::cli

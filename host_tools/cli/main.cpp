@@ -2,6 +2,7 @@
 #include <map>
 
 #include "commands.hpp"
+#include "mqrbf/planner/plan_file.hpp"
 
 int main(int argc, char** argv) {
   using namespace mqrbf::cli;
@@ -44,6 +45,17 @@ namespace mqrbf::cli {
 int report_error(const std::string& message, ExitCode code) {
   std::cerr << "mqrbf: " << message << std::endl;
   return code;
+}
+
+int write_output(const std::string& path, const std::string& text) {
+  if (path.empty() || path == "-") {
+    std::cout << text;
+    return kExitOk;
+  }
+  if (const auto written = planner::write_file_atomically(path, text); !written) {
+    return report_error(written.error().message, kExitBadInput);
+  }
+  return kExitOk;
 }
 
 }  // namespace mqrbf::cli

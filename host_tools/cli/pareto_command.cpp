@@ -53,11 +53,8 @@ int run(ParetoCommandOptions& options) {
       return report_error(drawn.error().message, kExitBadInput);
     }
   }
-  const std::string csv = planner::front_to_csv(*task, *front);
-  if (options.output.empty() || options.output == "-") {
-    std::cout << csv;
-  } else if (const auto written = planner::write_file_atomically(options.output, csv); !written) {
-    return report_error(written.error().message, kExitBadInput);
+  if (const int written = write_output(options.output, planner::front_to_csv(*task, *front)); written != kExitOk) {
+    return written;
   }
   if (!options.quiet) {
     std::cerr << "mqrbf: " << front->size() << " front points, T = " << front->front().duration << " … "

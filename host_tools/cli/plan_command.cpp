@@ -113,15 +113,7 @@ int run(const PlanOptions& options) {
                 << "\n";
     }
   }
-  const std::string text = planner::plan_to_json(*plan);
-  if (options.output.empty() || options.output == "-") {
-    std::cout << text;
-    return kExitOk;
-  }
-  if (const auto written = planner::write_file_atomically(options.output, text); !written) {
-    return report_error(written.error().message, kExitBadInput);
-  }
-  return kExitOk;
+  return write_output(options.output, planner::plan_to_json(*plan));
 }
 
 }  // namespace

@@ -53,15 +53,7 @@ int run(const SampleOptions& options) {
   if (!samples) {
     return report_error(samples.error().message, kExitBadInput);
   }
-  const std::string csv = planner::samples_to_csv(*samples);
-  if (options.output.empty() || options.output == "-") {
-    std::cout << csv;
-    return kExitOk;
-  }
-  if (const auto written = planner::write_file_atomically(options.output, csv); !written) {
-    return report_error(written.error().message, kExitBadInput);
-  }
-  return kExitOk;
+  return write_output(options.output, planner::samples_to_csv(*samples));
 }
 
 }  // namespace
