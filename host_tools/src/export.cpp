@@ -16,24 +16,10 @@
 
 #include "mqrbf/crc32.hpp"
 #include "mqrbf/evaluator.hpp"
+#include "mqrbf/planner/scalar_type.hpp"
 
 namespace mqrbf::planner {
 namespace {
-
-// The fixed-point formats the host can verify: each is one instantiation of the
-// evaluator (about half a second of compile time), so not all 30 + 62 of them. The
-// firmware itself takes any F; these cover q3.28 … q23.8 and q7.56 … q47.16.
-constexpr int kMinFraction32 = 8;
-constexpr int kMaxFraction32 = 28;
-constexpr int kMinFraction64 = 16;
-constexpr int kMaxFraction64 = 56;
-constexpr int kStep64 = 4;
-
-constexpr bool supported(ScalarFormat format, int f) {
-  if (format == ScalarFormat::q32) return f >= kMinFraction32 && f <= kMaxFraction32;
-  if (format == ScalarFormat::q64) return f >= kMinFraction64 && f <= kMaxFraction64 && f % kStep64 == 0;
-  return f == 0;
-}
 
 std::string format_number(double value) {
   char buffer[32];
@@ -84,36 +70,6 @@ Result<std::uint64_t> encode_number(ScalarChoice scalar, double x, const std::st
     }
   }
   return Error{"unknown scalar format"};
-}
-
-// ---------------------------------------------------------------- scalar dispatch
-
-// Calls fn(std::type_identity<Scalar>{}) for the C++ type of the format.
-// Fixed<Storage, kFirst + kStep·i> for i in the sequence.
-template <typename Storage, int kFirst, int kStep, typename Fn, int... I>
-auto dispatch_fixed(int fraction_bits, Fn& fn, std::integer_sequence<int, I...>) {
-  using R = decltype(fn(std::type_identity<Fixed<Storage, kFirst>>{}));
-  R result{};
-  ((fraction_bits == kFirst + kStep * I
-        ? (result = fn(std::type_identity<Fixed<Storage, kFirst + kStep * I>>{}), true)
-        : false) ||
-   ...);
-  return result;
-}
-
-template <typename Fn>
-auto with_scalar_type(ScalarChoice scalar, Fn&& fn) {
-  switch (scalar.format) {
-    case ScalarFormat::f32: return fn(std::type_identity<float>{});
-    case ScalarFormat::q32:
-      return dispatch_fixed<std::int32_t, kMinFraction32, 1>(
-          scalar.fraction_bits, fn, std::make_integer_sequence<int, kMaxFraction32 - kMinFraction32 + 1>{});
-    case ScalarFormat::q64:
-      return dispatch_fixed<std::int64_t, kMinFraction64, kStep64>(
-          scalar.fraction_bits, fn, std::make_integer_sequence<int, (kMaxFraction64 - kMinFraction64) / kStep64 + 1>{});
-    case ScalarFormat::f64: break;
-  }
-  return fn(std::type_identity<double>{});
 }
 
 // ---------------------------------------------------------------- verification
@@ -225,7 +181,7 @@ std::optional<ScalarChoice> parse_scalar(std::string_view text) {
   const ScalarFormat format = integer_bits + fraction_bits == 31   ? ScalarFormat::q32
                               : integer_bits + fraction_bits == 63 ? ScalarFormat::q64
                                                                    : ScalarFormat::f64;
-  if (format == ScalarFormat::f64 || !supported(format, fraction_bits)) return std::nullopt;
+  if (format == ScalarFormat::f64 || !host_supports(format, fraction_bits)) return std::nullopt;
   return ScalarChoice{format, fraction_bits};
 }
 
@@ -472,11 +428,11 @@ std::optional<ScalarChoice> suggest_scalar(const Trajectory& trajectory, const s
   // kernel's intermediate values.
   for (int extra : {0, 2, 4}) {
     const int f = 31 - needed - extra;
-    if (supported(ScalarFormat::q32, f)) candidates.push_back({ScalarFormat::q32, f});
+    if (host_supports(ScalarFormat::q32, f)) candidates.push_back({ScalarFormat::q32, f});
   }
   for (int extra : {0, 4, 8}) {
     const int f = (63 - needed - extra) / kStep64 * kStep64;
-    if (supported(ScalarFormat::q64, f)) candidates.push_back({ScalarFormat::q64, f});
+    if (host_supports(ScalarFormat::q64, f)) candidates.push_back({ScalarFormat::q64, f});
   }
   candidates.push_back({ScalarFormat::f64, 0});
   for (const ScalarChoice& scalar : candidates) {
