@@ -153,6 +153,37 @@ TEST_F(Cli, PlanBadInput) {
   expect_bad_input(run("plan " + open.string() + " --min-time"), "limits");
 }
 
+TEST_F(Cli, PlanStartsMustBeAPositiveCount) {
+  const std::string task = example("puma560.yaml");
+  expect_bad_input(run("plan " + task + " --min-time --starts 0"), "--starts");
+  expect_bad_input(run("plan " + task + " --min-time --starts x"), "--starts");
+  expect_bad_input(run("plan " + task + " --min-time --starts -2"), "--starts");
+  expect_bad_input(run("plan " + task + " --min-time --starts 3 --seed x"), "--seed");
+}
+
+TEST_F(Cli, PlanWithSeveralStartsSaysWhichWon) {
+  const fs::path plan = dir_ / "puma.plan.json";
+  const Outcome r = run("plan " + example("puma560.yaml") + " --total-time 9.0971 --starts 3 --seed 2 -o " +
+                        plan.string());
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("multi-start: 3 starts (seed 2), "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" feasible, "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("best from start "), std::string::npos) << r.err;
+  // Not a terminal: no progress bar.
+  EXPECT_EQ(r.err.find('\r'), std::string::npos) << r.err;
+  const nlohmann::json json = nlohmann::json::parse(slurp(plan));
+  EXPECT_NEAR(json.at("T").get<double>(), 9.0971, 1e-6);
+  EXPECT_EQ(json.at("solver").at("method"), "slsqp");
+  EXPECT_EQ(json.at("solver").at("status").get<std::string>().rfind("best of 3 starts, start ", 0), 0u)
+      << json.at("solver").at("status");
+  EXPECT_LE(json.at("metrics").at("JM").get<double>(), 173.5);
+
+  const Outcome quiet = run("plan " + example("puma560.yaml") + " --total-time 9.0971 --starts 2 -q -o " +
+                            plan.string());
+  EXPECT_EQ(quiet.status, 0) << quiet.err;
+  EXPECT_TRUE(quiet.err.empty()) << quiet.err;
+}
+
 TEST_F(Cli, PlanInfeasibleTaskExitsOneNamingJointAndQuantity) {
   const fs::path task = write("zero.yaml",
                               "units: deg\njoints: [a, b]\nlimits:\n  velocity: [10, 10]\n  acceleration: [10, 0]\n"

@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -127,6 +130,86 @@ TEST(Optimize, TooShortATotalTimeIsReportedNotReturned) {
   const Result<Optimized> result = optimize(task, total_time(5.0));  // minimum time is ~8.7 s
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.error().message.find("infeasible"), std::string::npos) << result.error().message;
+}
+
+// Multi-start: start 0 is the single start, so the best of several can only match or
+// beat it; the draws come from the seed alone.
+TEST(MultiStart, NeverWorseThanTheSingleStartAndWithinEveryLimit) {
+  const Task task = load_example("puma560.yaml");
+  const Result<Optimized> single = optimize(task, total_time(9.0971));
+  OptimizeOptions options;
+  options.starts = 4;
+  const Result<Optimized> multi = optimize(task, total_time(9.0971), options);
+  ASSERT_TRUE(single.ok()) << single.error().message;
+  ASSERT_TRUE(multi.ok()) << multi.error().message;
+  EXPECT_LE(analyze(multi->trajectory).jerk_index, analyze(single->trajectory).jerk_index);
+  EXPECT_NEAR(multi->trajectory.duration(), 9.0971, 1e-6);
+  expect_within_limits(task, multi->trajectory);
+  EXPECT_EQ(multi->starts.starts, 4);
+  EXPECT_GE(multi->starts.feasible, 1);
+  EXPECT_LE(multi->starts.feasible, 4);
+  EXPECT_LE(multi->starts.converged, 4);
+  EXPECT_GE(multi->starts.best, 0);
+  EXPECT_LT(multi->starts.best, 4);
+  EXPECT_GT(multi->report.evaluations, single->report.evaluations);
+  EXPECT_NE(multi->report.status.find("best of 4 starts"), std::string::npos) << multi->report.status;
+  // One start reports itself as before multi-start existed.
+  EXPECT_EQ(single->starts.starts, 1);
+  EXPECT_EQ(single->starts.best, 0);
+  EXPECT_EQ(single->report.status.find("starts"), std::string::npos) << single->report.status;
+}
+
+TEST(MultiStart, SameSeedSameResultAndProgressPerStart) {
+  const Task task = load_example("puma560.yaml");
+  const Objective objective{Objective::Mode::weighted, 1.0, 0.05, 0.0};
+  std::vector<std::pair<int, int>> calls;
+  OptimizeOptions options;
+  options.starts = 3;
+  options.seed = 7;
+  options.progress = [&](int done, int total) { calls.emplace_back(done, total); };
+  const Result<Optimized> first = optimize(task, objective, options);
+  const Result<Optimized> second = optimize(task, objective, options);
+  ASSERT_TRUE(first.ok()) << first.error().message;
+  ASSERT_TRUE(second.ok()) << second.error().message;
+  EXPECT_EQ(first->parameters.intervals, second->parameters.intervals);
+  EXPECT_EQ(first->parameters.sigma, second->parameters.sigma);
+  EXPECT_EQ(first->starts.best, second->starts.best);
+  const std::vector<std::pair<int, int>> expected{{1, 3}, {2, 3}, {3, 3}, {1, 3}, {2, 3}, {3, 3}};
+  EXPECT_EQ(calls, expected);
+  expect_within_limits(task, first->trajectory);
+}
+
+// From a poor start (σ a fifth of the default, intervals alternately halved and
+// doubled) SLSQP alone stops in a worse valley; the drawn starts find the one the
+// default start reaches (JM 172.67, README).
+TEST(MultiStart, EscapesTheValleyOfAPoorStart) {
+  const Task task = load_example("puma560.yaml");
+  Candidate poor = *feasible_start(task);
+  for (double& s : poor.sigma) s *= 0.2;
+  for (std::size_t i = 0; i < poor.intervals.size(); ++i) poor.intervals[i] *= i % 2 == 0 ? 0.5 : 2.0;
+  OptimizeOptions options;
+  options.start = poor;
+  const Result<Optimized> single = optimize(task, total_time(9.0971), options);
+  options.starts = 8;
+  const Result<Optimized> multi = optimize(task, total_time(9.0971), options);
+  ASSERT_TRUE(single.ok()) << single.error().message;
+  ASSERT_TRUE(multi.ok()) << multi.error().message;
+  const double single_jm = analyze(single->trajectory).jerk_index;
+  const double multi_jm = analyze(multi->trajectory).jerk_index;
+  EXPECT_GT(single_jm, 175.0);
+  EXPECT_LT(multi_jm, 173.0);
+  EXPECT_GT(multi->starts.best, 0);
+  expect_within_limits(task, multi->trajectory);
+}
+
+TEST(MultiStart, NoFeasibleStartIsReportedNotReturned) {
+  const Task task = load_example("puma560.yaml");
+  OptimizeOptions options;
+  options.starts = 2;
+  const Result<Optimized> result = optimize(task, total_time(5.0), options);  // minimum time is ~8.7 s
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.error().message.find("infeasible"), std::string::npos) << result.error().message;
+  EXPECT_NE(result.error().message.find("none of 2 starts"), std::string::npos) << result.error().message;
 }
 
 // The analytic gradients SLSQP receives, against central differences of the same

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "mqrbf/planner/pareto.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/trajectory.hpp"
+#include "progress.hpp"
 #include "task_options.hpp"
 
 namespace mqrbf::cli {
@@ -28,6 +30,8 @@ struct PlanOptions {
   std::string front;  // pick a point of an NSGA-II front instead of optimising
   std::optional<double> front_time;
   int max_evaluations = planner::OptimizeOptions{}.max_evaluations;
+  int starts = planner::OptimizeOptions{}.starts;
+  std::uint64_t seed = planner::OptimizeOptions{}.seed;
   std::string output;
   bool quiet = false;
 };
@@ -62,6 +66,7 @@ int run(const PlanOptions& options) {
   if (const auto problem = choose_objective(options, objective)) {
     return report_error(*problem, kExitBadInput);
   }
+  if (options.starts < 1) return report_error("--starts: must be at least 1", kExitBadInput);
 
   std::optional<planner::Plan> plan;
   if (!options.front.empty()) {
@@ -101,16 +106,30 @@ int run(const PlanOptions& options) {
     }
     planner::OptimizeOptions optimize_options;
     optimize_options.max_evaluations = options.max_evaluations;
-    planner::Result<planner::Optimized> optimized = planner::optimize(*task, objective, optimize_options);
+    optimize_options.starts = options.starts;
+    optimize_options.seed = options.seed;
+    planner::Result<planner::Optimized> optimized = [&] {
+      // A single start takes milliseconds: a bar would only flicker. The bar ends
+      // (its line closed) before anything else goes to stderr.
+      Progress progress("SLSQP starts", options.quiet || options.starts == 1);
+      optimize_options.progress = [&](int done, int total) { progress.update(done, total); };
+      return planner::optimize(*task, objective, optimize_options);
+    }();
     if (!optimized) {
       return report_error(task->source + ": " + optimized.error().message, kExitRejected);
     }
+    const planner::StartsReport starts = optimized->starts;
     plan = planner::make_plan(*task, std::move(optimized->trajectory), optimized->report);
     if (!options.quiet) {
       const planner::SolverReport& r = plan->solver;
       std::cerr << "mqrbf: " << r.method << ": " << r.status << "; " << r.evaluations << " evaluations, "
                 << r.seconds * 1e3 << " ms; T = " << plan->metrics.duration << " s, JM = " << plan->metrics.jerk_index
                 << "\n";
+      if (starts.starts > 1) {
+        std::cerr << "mqrbf: multi-start: " << starts.starts << " starts (seed " << options.seed << "), "
+                  << starts.feasible << " feasible, " << starts.converged << " converged, best from start "
+                  << starts.best << "\n";
+      }
     }
   }
   return write_output(options.output, planner::plan_to_json(*plan));
@@ -128,6 +147,7 @@ Runner add_plan_command(CLI::App& app) {
       "  mqrbf plan examples/puma560.yaml --total-time 9.0971 -o puma.plan.json\n"
       "  mqrbf plan examples/puma560.yaml --min-time\n"
       "  mqrbf plan examples/puma560.yaml --weights 1,0.05\n"
+      "  mqrbf plan examples/puma560.yaml --total-time 9.0971 --starts 8   # best of 8 SLSQP runs\n"
       "  mqrbf plan examples/puma560.yaml --as-given   # the task's own intervals and sigma");
   command->add_option("task", options->task_path, "Task file (YAML)")->required();
   add_task_override_options(*command, options->overrides);
@@ -139,6 +159,9 @@ Runner add_plan_command(CLI::App& app) {
   command->add_flag("--as-given", options->as_given, "Use the task's intervals and sigma as they are (no optimisation)");
   command->add_option("--max-evaluations", options->max_evaluations, "SLSQP evaluation budget")
       ->check(CLI::PositiveNumber);
+  command->add_option("--starts", options->starts,
+                      "SLSQP runs: the usual start, then random ones around it; the best feasible end wins");
+  command->add_option("--seed", options->seed, "Random seed for --starts (fixed by default: runs repeat)");
   command->add_option("-o,--output", options->output, "Output PLAN.json (default: stdout)");
   command->add_flag("-q,--quiet", options->quiet, "No solver summary on stderr");
   return [options] { return run(*options); };

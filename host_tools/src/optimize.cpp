@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <numeric>
 #include <optional>
+#include <random>
 #include <stdexcept>
 
 #include <nlopt.hpp>
@@ -337,6 +338,7 @@ struct Solved {
   std::string status;
   double objective = 0.0;
   int iterations = 0;
+  bool converged = false;  // stopped on a tolerance
 };
 
 // SLSQP on any problem that gives objective(x, gradient) and constraint_values(x,
@@ -379,7 +381,9 @@ Solved run_slsqp(P& problem, const Objective& objective, const OptimizeOptions& 
 
   Solved solved;
   try {
-    solved.status = describe(solver.optimize(x, solved.objective));
+    const nlopt::result result = solver.optimize(x, solved.objective);
+    solved.status = describe(result);
+    solved.converged = result == nlopt::SUCCESS || result == nlopt::FTOL_REACHED || result == nlopt::XTOL_REACHED;
   } catch (const nlopt::roundoff_limited&) {
     solved.status = describe(nlopt::ROUNDOFF_LIMITED);
   } catch (const std::exception& error) {
@@ -399,6 +403,136 @@ std::optional<Error> limits_broken(const Task& task, const Metrics& metrics, con
                " at " + format_number(worst.peak) + ", above its limit " + format_number(worst.limit)};
 }
 
+// SLSQP's equality constraint can be left unmet when it stops early; a JM at another
+// T is not an answer at this one.
+std::optional<Error> total_time_missed(const Objective& objective, double duration, const std::string& status) {
+  if (objective.mode != Objective::Mode::total_time) return std::nullopt;
+  if (std::abs(duration - objective.total_time) <= 1e-6 * objective.total_time) return std::nullopt;
+  return Error{"infeasible: the optimiser (" + status + ") ended at T = " + format_number(duration) +
+               " s, not the fixed " + format_number(objective.total_time) + " s"};
+}
+
+double objective_value(const Objective& objective, double duration, double jerk_index) {
+  switch (objective.mode) {
+    case Objective::Mode::total_time: return jerk_index;
+    case Objective::Mode::min_time: return duration;
+    case Objective::Mode::weighted: break;
+  }
+  return objective.time_weight * duration + objective.jerk_weight * jerk_index;
+}
+
+// Scales c in time until its binding limit is just met: derivative k scales as 1/s^k
+// when every interval and σ scale by s. Non-zero boundary values break the exact
+// scaling, hence a few rounds.
+Result<Candidate> fit_to_limits(const Task& task, Candidate c) {
+  for (int round = 0; round < 20; ++round) {
+    const Result<Trajectory> trajectory = interpolate(problem_for(task, c));
+    if (!trajectory) return trajectory.error();
+    const double factor_needed = stretch_to_limits(task, analyze(*trajectory));
+    if (factor_needed <= 1.0 && round > 0) return c;
+    stretch(c, std::max(factor_needed, 1e-3) * 1.01);
+  }
+  const Utilisation worst = worst_utilisation(task, analyze(*interpolate(problem_for(task, c))));
+  return Error{"infeasible: no stretch in time meets the limits; worst is joint " +
+               task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
+               " at " + format_number(worst.ratio() * 100.0) + "% of its limit"};
+}
+
+void scale_to_total_time(Candidate& c, const Objective& objective) {
+  if (objective.mode != Objective::Mode::total_time) return;
+  stretch(c, objective.total_time / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
+}
+
+// Uniform in [0, 1) from the generator's bits: std::uniform_real_distribution is not
+// the same across standard libraries, and a seed should name the same starts anywhere.
+double unit_uniform(std::mt19937_64& random) { return static_cast<double>(random() >> 11) * 0x1.0p-53; }
+
+// A random start: every interval and σ of the first start times a log-uniform factor
+// in [1/3, 3] (the box NSGA-II searches, pareto.cpp), clamped to the bounds, then fitted
+// to the limits and scaled to a fixed total time like the first. A draw whose system
+// cannot be solved is drawn again, a few times.
+std::optional<Candidate> draw_start(const Task& task, const Objective& objective, const Candidate& first,
+                                    std::mt19937_64& random) {
+  const double spread = std::log(3.0);
+  const auto perturb = [&](double value, const std::pair<double, double>& range) {
+    return std::clamp(value * std::exp(spread * (2.0 * unit_uniform(random) - 1.0)), range.first, range.second);
+  };
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    Candidate c = first;
+    for (double& h : c.intervals) h = perturb(h, task.bounds.interval);
+    for (double& s : c.sigma) s = perturb(s, task.bounds.sigma);
+    Result<Candidate> fitted = fit_to_limits(task, std::move(c));
+    if (!fitted) continue;
+    scale_to_total_time(*fitted, objective);
+    return std::move(fitted).value();
+  }
+  return std::nullopt;
+}
+
+// One start's end: the verified result, or why it is not one.
+template <typename R>
+struct Attempt {
+  Result<R> result;
+  bool converged = false;
+  double value = HUGE_VAL;  // the objective by the full analysis, when result holds
+  int evaluations = 0;
+  int iterations = 0;
+};
+
+// Runs solve from the first start and options.starts − 1 drawn ones, and keeps the
+// best verified end (ties, within the relative tolerance: the earliest). With no
+// start feasible, the first start's error is the one returned, so one start behaves
+// as before multi-start existed.
+template <typename R, typename Solve>
+Result<R> best_of_starts(const Task& task, const Objective& objective, const OptimizeOptions& options,
+                         const Candidate& first, Solve solve) {
+  StartsReport starts;
+  starts.starts = std::max(options.starts, 1);
+  std::mt19937_64 random(options.seed);
+  std::optional<R> best;
+  double best_value = HUGE_VAL;
+  std::optional<Error> first_error;
+  int evaluations = 0;
+  int iterations = 0;
+  for (int k = 0; k < starts.starts; ++k) {
+    const std::optional<Candidate> start =
+        k == 0 ? std::optional<Candidate>(first) : draw_start(task, objective, first, random);
+    if (start) {
+      Attempt<R> attempt = solve(*start);
+      evaluations += attempt.evaluations;
+      iterations += attempt.iterations;
+      if (attempt.converged) ++starts.converged;
+      if (attempt.result) {
+        ++starts.feasible;
+        // A later start must win by more than the solver's own tolerance: below that,
+        // ends differ by where SLSQP happened to stop, not by which valley they are in.
+        if (!best || attempt.value < best_value - options.relative_tolerance * std::abs(best_value)) {
+          best = std::move(attempt.result).value();
+          best_value = attempt.value;
+          starts.best = k;
+        }
+      } else if (k == 0) {
+        first_error = attempt.result.error();
+      }
+    }
+    if (options.progress) options.progress(k + 1, starts.starts);
+  }
+  if (!best) {
+    Error error = first_error.value_or(Error{"infeasible: no start met every limit"});
+    if (starts.starts > 1) error.message += " (none of " + std::to_string(starts.starts) + " starts met every limit)";
+    return error;
+  }
+  if (starts.starts > 1) {
+    best->report.evaluations = evaluations;
+    best->report.iterations = iterations;
+    best->report.status = "best of " + std::to_string(starts.starts) + " starts, start " + std::to_string(starts.best) +
+                          " (" + std::to_string(starts.feasible) + " feasible, " + std::to_string(starts.converged) +
+                          " converged): " + best->report.status;
+  }
+  best->starts = starts;
+  return std::move(best).value();
+}
+
 }  // namespace
 
 namespace {
@@ -411,9 +545,7 @@ Result<Candidate> starting_point(const Task& task, const Objective& objective, c
   }
   if (auto error = hopeless(task)) return *error;
   Result<Candidate> start = options.start ? Result<Candidate>(*options.start) : feasible_start(task);
-  if (start && objective.mode == Objective::Mode::total_time) {
-    stretch(*start, objective.total_time / std::accumulate(start->intervals.begin(), start->intervals.end(), 0.0));
-  }
+  if (start) scale_to_total_time(*start, objective);
   return start;
 }
 
@@ -424,29 +556,50 @@ Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective&
   const auto started = std::chrono::steady_clock::now();
   const Result<Candidate> start = starting_point(task, objective, options);
   if (!start) return start.error();
-  std::vector<double> x = start->intervals;
-  std::vector<double> lower(x.size());
-  std::vector<double> upper(x.size());
-  for (std::size_t p = 0; p < x.size(); ++p) {
-    lower[p] = std::min(task.bounds.interval.first, x[p]);
-    upper[p] = std::max(task.bounds.interval.second, x[p]);
-  }
-  IntervalProblem problem(task, objective, options, build);
-  const Solved solved = run_slsqp(problem, objective, options, x, lower, upper, x.size());
+  Result<OptimizedIntervals> best =
+      best_of_starts<OptimizedIntervals>(task, objective, options, *start, [&](const Candidate& initial) {
+        Attempt<OptimizedIntervals> attempt{Error{}};
+        std::vector<double> x = initial.intervals;
+        std::vector<double> lower(x.size());
+        std::vector<double> upper(x.size());
+        for (std::size_t p = 0; p < x.size(); ++p) {
+          lower[p] = std::min(task.bounds.interval.first, x[p]);
+          upper[p] = std::max(task.bounds.interval.second, x[p]);
+        }
+        IntervalProblem problem(task, objective, options, build);
+        const Solved solved = run_slsqp(problem, objective, options, x, lower, upper, x.size());
+        attempt.converged = solved.converged;
+        attempt.evaluations = problem.evaluations();
+        attempt.iterations = solved.iterations;
 
-  Result<std::unique_ptr<Profiles>> built = build(x);
-  if (!built) return built.error();
-  if (auto broken = limits_broken(task, analyze(**built), solved.status)) return *broken;
-  OptimizedIntervals result;
-  result.intervals = x;
-  result.trajectory = std::move(built).value();
-  result.report.method = "slsqp (finite differences)";
-  result.report.status = solved.status;
-  result.report.evaluations = problem.evaluations();
-  result.report.iterations = solved.iterations;
-  result.report.objective = solved.objective;
-  result.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  return result;
+        Result<std::unique_ptr<Profiles>> built = build(x);
+        if (!built) {
+          attempt.result = built.error();
+          return attempt;
+        }
+        const Metrics metrics = analyze(**built);
+        if (auto broken = limits_broken(task, metrics, solved.status)) {
+          attempt.result = *broken;
+          return attempt;
+        }
+        if (auto missed = total_time_missed(objective, metrics.duration, solved.status)) {
+          attempt.result = *missed;
+          return attempt;
+        }
+        OptimizedIntervals result;
+        result.intervals = x;
+        result.trajectory = std::move(built).value();
+        result.report.method = "slsqp (finite differences)";
+        result.report.status = solved.status;
+        result.report.evaluations = problem.evaluations();
+        result.report.iterations = solved.iterations;
+        result.report.objective = solved.objective;
+        attempt.value = objective_value(objective, metrics.duration, metrics.jerk_index);
+        attempt.result = std::move(result);
+        return attempt;
+      });
+  if (best) best->report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return best;
 }
 
 ProblemPoint evaluate_problem(const Task& task, const Objective& objective, const OptimizeOptions& options,
@@ -514,56 +667,60 @@ Result<Candidate> feasible_start(const Task& task) {
   const double typical = std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0) / (m - 1);
   c.sigma.assign(static_cast<std::size_t>(n), 0.5 * typical);
 
-  // Stretch: derivative k scales as 1/s^k when every interval and σ scale by s.
-  // Non-zero boundary values break the exact scaling, hence a few rounds.
-  for (int round = 0; round < 20; ++round) {
-    const Result<Trajectory> trajectory = interpolate(problem_for(task, c));
-    if (!trajectory) return trajectory.error();
-    const double factor_needed = stretch_to_limits(task, analyze(*trajectory));
-    if (factor_needed <= 1.0 && round > 0) return c;
-    stretch(c, std::max(factor_needed, 1e-3) * 1.01);
-  }
-  const Utilisation worst = worst_utilisation(task, analyze(*interpolate(problem_for(task, c))));
-  return Error{"infeasible: no stretch in time meets the limits; worst is joint " +
-               task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
-               " at " + format_number(worst.ratio() * 100.0) + "% of its limit"};
+  return fit_to_limits(task, std::move(c));
 }
 
 Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options) {
   const auto started = std::chrono::steady_clock::now();
   const Result<Candidate> start = starting_point(task, objective, options);
   if (!start) return start.error();
-  const Candidate& initial = *start;
+  Result<Optimized> best = best_of_starts<Optimized>(task, objective, options, *start, [&](const Candidate& initial) {
+    Attempt<Optimized> attempt{Error{}};
+    Problem problem(task, objective, options);
+    const auto variables = static_cast<unsigned>(problem.variables());
+    std::vector<double> x = initial.intervals;
+    x.insert(x.end(), initial.sigma.begin(), initial.sigma.end());
+    std::vector<double> lower(variables);
+    std::vector<double> upper(variables);
+    for (unsigned p = 0; p < variables; ++p) {
+      const auto& range = p < initial.intervals.size() ? task.bounds.interval : task.bounds.sigma;
+      lower[p] = std::min(range.first, x[p]);
+      upper[p] = std::max(range.second, x[p]);
+    }
 
-  Problem problem(task, objective, options);
-  const auto variables = static_cast<unsigned>(problem.variables());
-  std::vector<double> x = initial.intervals;
-  x.insert(x.end(), initial.sigma.begin(), initial.sigma.end());
-  std::vector<double> lower(variables);
-  std::vector<double> upper(variables);
-  for (unsigned p = 0; p < variables; ++p) {
-    const auto& range = p < initial.intervals.size() ? task.bounds.interval : task.bounds.sigma;
-    lower[p] = std::min(range.first, x[p]);
-    upper[p] = std::max(range.second, x[p]);
-  }
-
-  const Solved solved = run_slsqp(problem, objective, options, x, lower, upper, initial.intervals.size());
-  const std::string& status = solved.status;
-  Optimized result;
-  result.parameters = Problem::candidate(task, x.data());
-  Result<Trajectory> trajectory = interpolate(problem_for(task, result.parameters));
-  if (!trajectory) return trajectory.error();
-  result.trajectory = std::move(trajectory).value();
-  // Verify with the full analysis, not the optimiser's coarser one.
-  const Metrics metrics = analyze(result.trajectory);
-  if (auto broken = limits_broken(task, metrics, status)) return *broken;
-  result.report.method = "slsqp";
-  result.report.status = status;
-  result.report.evaluations = problem.evaluations();
-  result.report.iterations = solved.iterations;
-  result.report.objective = solved.objective;
-  result.report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  return result;
+    const Solved solved = run_slsqp(problem, objective, options, x, lower, upper, initial.intervals.size());
+    attempt.converged = solved.converged;
+    attempt.evaluations = problem.evaluations();
+    attempt.iterations = solved.iterations;
+    Optimized result;
+    result.parameters = Problem::candidate(task, x.data());
+    Result<Trajectory> trajectory = interpolate(problem_for(task, result.parameters));
+    if (!trajectory) {
+      attempt.result = trajectory.error();
+      return attempt;
+    }
+    result.trajectory = std::move(trajectory).value();
+    // Verify with the full analysis, not the optimiser's coarser one.
+    const Metrics metrics = analyze(result.trajectory);
+    if (auto broken = limits_broken(task, metrics, solved.status)) {
+      attempt.result = *broken;
+      return attempt;
+    }
+    if (auto missed = total_time_missed(objective, metrics.duration, solved.status)) {
+      attempt.result = *missed;
+      return attempt;
+    }
+    result.report.method = "slsqp";
+    result.report.status = solved.status;
+    result.report.evaluations = problem.evaluations();
+    result.report.iterations = solved.iterations;
+    result.report.objective = solved.objective;
+    attempt.value = objective_value(objective, metrics.duration, metrics.jerk_index);
+    attempt.result = std::move(result);
+    return attempt;
+  });
+  if (best) best->report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return best;
 }
 
 }  // namespace mqrbf::planner

@@ -9,6 +9,7 @@
 // analytic gradients of everything through the linear solve.
 
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -39,13 +40,32 @@ struct OptimizeOptions {
   AnalysisOptions analysis{48, 2};
   // Where SLSQP starts; by default feasible_start(), scaled to the fixed total time.
   std::optional<Candidate> start;
+  // SLSQP is local and the problem is not convex in (h, σ): with starts > 1 it also
+  // runs from starts − 1 points drawn from seed around that start, and the best end
+  // that meets every limit wins (ties within relative_tolerance: the earliest start).
+  // Start k is the same for any starts > k, so more starts never do worse.
+  int starts = 1;
+  std::uint64_t seed = 1;
+  // Called after every start, for progress bars.
+  std::function<void(int done, int total)> progress;
+};
+
+// How a run's starts ended: how many SLSQP stopped on a tolerance (not the evaluation
+// limit, not a failure), how many met every limit in the full analysis, and which one
+// won (0 is the start in OptimizeOptions).
+struct StartsReport {
+  int starts = 1;
+  int converged = 0;
+  int feasible = 0;
+  int best = -1;
 };
 
 
 struct Optimized {
   Candidate parameters;
   Trajectory trajectory;
-  SolverReport report;
+  SolverReport report;  // evaluations, iterations and seconds summed over the starts
+  StartsReport starts;
 };
 
 // A start that meets every limit: distance-proportional intervals with σ tied to the
@@ -69,6 +89,7 @@ struct OptimizedIntervals {
   std::vector<double> intervals;
   std::unique_ptr<Profiles> trajectory;
   SolverReport report;
+  StartsReport starts;
 };
 Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective& objective, const IntervalBuilder& build,
                                               const OptimizeOptions& options = {});
