@@ -30,8 +30,8 @@ target_compile_definitions(mqrbf PRIVATE MQRBF_VERSION="${PROJECT_VERSION}")
 mqrbf_set_warnings(mqrbf)
 
 # Plan → trajectory blob / C++ header, and its verification with the firmware's own
-# evaluator in the target's number format (export, inspect, verify).
-add_library(mqrbf_export src/export.cpp)
+# evaluator in the target's number format; the safety report (export, inspect, verify).
+add_library(mqrbf_export src/export.cpp src/safety.cpp)
 add_library(mqrbf::export ALIAS mqrbf_export)
 target_link_libraries(mqrbf_export PUBLIC mqrbf::planner)
 mqrbf_set_warnings(mqrbf_export)

@@ -1,6 +1,8 @@
 #include "blob_report.hpp"
 
+#include <algorithm>
 #include <cstdio>
+#include <iterator>
 
 namespace mqrbf::cli {
 namespace {
@@ -17,24 +19,32 @@ constexpr const char* kQuantity[4] = {"q", "q'", "q''", "q'''"};
 
 }  // namespace
 
+bool looks_like_blob(std::span<const std::byte> bytes) {
+  return bytes.size() >= sizeof kBlobMagic && std::equal(std::begin(kBlobMagic), std::end(kBlobMagic), bytes.begin());
+}
+
 std::string invalid_blob_message(const std::string& path, Status status) {
   return path + ": invalid blob: " + status.str() + " (" + describe(status.code()) + ")";
 }
 
-void print_verify_report(std::ostream& out, const planner::VerifyReport& report, AngleUnits units) {
+void print_error_table(std::ostream& out, const planner::VerifyReport& report, AngleUnits units) {
   const std::string u = unit_name(units);
   const std::string per_s[4] = {u, u + "/s", u + "/s^2", u + "/s^3"};
   out << "scalar " << planner::to_string(report.scalar) << ", " << report.samples << " samples every "
       << number(report.period_s * 1e3) << " ms, against double\n";
-  out << "  quantity  max error        joint  share      tolerance\n";
+  out << "  quantity  max error          joint  share      tolerance\n";
   for (int k = 0; k < 4; ++k) {
     char line[160];
     const double tolerance = k == 0 ? report.position_tolerance : report.derivative_tolerance;
-    std::snprintf(line, sizeof line, "  %-8s  %-9.3g %-6s %-5d  %-9.3g  %.3g%s\n", kQuantity[k], report.max_error[k],
+    std::snprintf(line, sizeof line, "  %-8s  %-9.3g %-8s %-5d  %-9.3g  %.3g%s\n", kQuantity[k], report.max_error[k],
                   per_s[k].c_str(), report.worst_joint[k] + 1, report.error_share[k], tolerance,
                   k == 0 ? (" " + u).c_str() : (report.has_limits ? " of the limit" : " of the peak"));
     out << line;
   }
+}
+
+void print_verify_report(std::ostream& out, const planner::VerifyReport& report, AngleUnits units) {
+  print_error_table(out, report, units);
   if (report.has_limits) {
     out << "  peak / limit: v " << number(report.peak_ratio[0]) << ", a " << number(report.peak_ratio[1]) << ", j "
         << number(report.peak_ratio[2]) << (report.limits_hold ? " (every limit holds)\n" : " (A LIMIT IS EXCEEDED)\n");

@@ -397,7 +397,12 @@ Result<VerifyReport> verify_blob(const BlobView& blob, const Trajectory& referen
         if (!evaluator.init(blob, options.period_ns).ok()) return std::nullopt;
         std::vector<Sample> samples;
         samples.reserve(times.size());
-        for (const std::int64_t t : times) samples.push_back(sample_of(evaluator, t));
+        constexpr std::size_t kProgressEvery = 4096;
+        for (const std::int64_t t : times) {
+          samples.push_back(sample_of(evaluator, t));
+          if (options.progress && samples.size() % kProgressEvery == 0) options.progress(samples.size(), times.size());
+        }
+        if (options.progress) options.progress(samples.size(), times.size());
         return samples;
       });
   if (!evaluated) {

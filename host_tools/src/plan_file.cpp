@@ -53,6 +53,8 @@ const json& member(const json& object, const std::string& key, const std::string
 
 std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
+constexpr const char* kEndKeys[3] = {"velocity", "acceleration", "jerk"};
+
 double number(const json& value, const std::string& path) {
   if (!value.is_number()) throw Invalid{path, "expected a number"};
   const double x = value.get<double>();
@@ -83,6 +85,31 @@ std::vector<double> positive_list(const json& value, const std::string& path, st
     out.push_back(x);
   }
   return out;
+}
+
+json end_object(const EndConditions& end) {
+  json object = json::object();
+  for (int k = 1; k <= 3; ++k) {
+    const std::optional<double>& value = end.of_order(k);
+    object[kEndKeys[k - 1]] = value ? json(*value) : json(nullptr);
+  }
+  return object;
+}
+
+EndConditions parse_end(const json& object, const std::string& path) {
+  if (!object.is_object()) throw Invalid{path, "expected an object"};
+  for (const auto& [key, value] : object.items()) {
+    if (key != "velocity" && key != "acceleration" && key != "jerk") {
+      throw Invalid{join(path, key), "unknown key (expected velocity, acceleration, jerk)"};
+    }
+  }
+  EndConditions end{std::nullopt, std::nullopt, std::nullopt};
+  std::optional<double>* slots[3] = {&end.velocity, &end.acceleration, &end.jerk};
+  for (int k = 0; k < 3; ++k) {
+    const auto it = object.find(kEndKeys[k]);
+    if (it != object.end() && !it->is_null()) *slots[k] = number(*it, join(path, kEndKeys[k]));
+  }
+  return end;
 }
 
 Plan parse_document(const json& root) {
@@ -149,12 +176,38 @@ Plan parse_document(const json& root) {
     }
   }
 
+  const std::size_t n = trajectory.joints.size();
   if (root.contains("limits")) {
     const json& limits = root["limits"];
-    const std::size_t n = trajectory.joints.size();
     plan.limits = Limits{positive_list(member(limits, "velocity", "limits"), "limits.velocity", n),
                          positive_list(member(limits, "acceleration", "limits"), "limits.acceleration", n),
                          positive_list(member(limits, "jerk", "limits"), "limits.jerk", n)};
+  }
+  if (root.contains("waypoints")) {
+    const json& rows = array(root["waypoints"], "waypoints");
+    if (rows.size() != trajectory.knots.size()) {
+      throw Invalid{"waypoints", "expected one row per knot (" + std::to_string(trajectory.knots.size()) + "), got " +
+                                     std::to_string(rows.size())};
+    }
+    Eigen::MatrixXd waypoints(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const std::string row_path = "waypoints[" + std::to_string(i) + "]";
+      const json& row = array(rows[i], row_path);
+      if (row.size() != n) {
+        throw Invalid{row_path, "expected " + std::to_string(n) + " values (one per joint), got " +
+                                    std::to_string(row.size())};
+      }
+      for (std::size_t j = 0; j < n; ++j) {
+        waypoints(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+            number(row[j], row_path + "[" + std::to_string(j) + "]");
+      }
+    }
+    plan.waypoints = std::move(waypoints);
+  }
+  if (root.contains("boundary")) {
+    const json& boundary = root["boundary"];
+    plan.boundary = Boundary{parse_end(member(boundary, "start", "boundary"), "boundary.start"),
+                             parse_end(member(boundary, "end", "boundary"), "boundary.end")};
   }
   if (root.contains("solver") && root["solver"].is_object()) {
     const json& solver = root["solver"];
@@ -175,6 +228,8 @@ Plan make_plan(const Task& task, Trajectory trajectory, SolverReport solver) {
   Plan plan;
   plan.name = task.name;
   plan.limits = task.limits;
+  plan.waypoints = task.waypoints;
+  plan.boundary = task.boundary;
   plan.metrics = analyze(trajectory);
   plan.trajectory = std::move(trajectory);
   plan.solver = std::move(solver);
@@ -210,6 +265,18 @@ std::string plan_to_json(const Plan& plan) {
                  {"evaluations", plan.solver.evaluations},
                  {"objective", plan.solver.objective},
                  {"seconds", plan.solver.seconds}}}};
+  if (plan.waypoints) {
+    json rows = json::array();
+    for (Eigen::Index i = 0; i < plan.waypoints->rows(); ++i) {
+      json row = json::array();
+      for (Eigen::Index j = 0; j < plan.waypoints->cols(); ++j) row.push_back((*plan.waypoints)(i, j));
+      rows.push_back(std::move(row));
+    }
+    root["waypoints"] = std::move(rows);
+  }
+  if (plan.boundary) {
+    root["boundary"] = {{"start", end_object(plan.boundary->start)}, {"end", end_object(plan.boundary->end)}};
+  }
   if (plan.limits) {
     root["limits"] = {{"velocity", plan.limits->velocity},
                       {"acceleration", plan.limits->acceleration},

@@ -70,7 +70,7 @@ TEST_F(BlobCli, ExportInspectVerifyAFloatBlob) {
 
   const Outcome verified = run("verify " + path("puma.mqt") + " --scalar float --plan " + path("hermite.plan.json"));
   EXPECT_EQ(verified.status, 0) << verified.err << verified.out;
-  EXPECT_NE(verified.out.find("every limit holds"), std::string::npos) << verified.out;
+  EXPECT_NE(verified.out.find("verdict: safe to run"), std::string::npos) << verified.out;
   EXPECT_NE(verified.out.find("q'''"), std::string::npos) << verified.out;
 }
 
@@ -82,7 +82,7 @@ TEST_F(BlobCli, VerifyInAnotherFormatReportsItsError) {
   // 32-bit fixed with too few integer bits saturates: verify says so and fails.
   const Outcome saturated = run("verify " + path("double.mqt") + " --scalar q8.23");
   EXPECT_EQ(saturated.status, 1) << saturated.out << saturated.err;
-  EXPECT_NE(saturated.out.find("FAILED"), std::string::npos) << saturated.out;
+  EXPECT_NE(saturated.out.find("NOT SAFE TO RUN"), std::string::npos) << saturated.out;
 }
 
 TEST_F(BlobCli, ExportHeaderHoldsTheBlobBytes) {
@@ -117,7 +117,6 @@ TEST_F(BlobCli, BadInputs) {
   EXPECT_FALSE(fs::exists(path("x.mqt")));
   expect_one_line_error(run("inspect " + path("missing.mqt")), 2, "cannot open");
   expect_one_line_error(run("inspect " + path("hermite.plan.json")), 2, "invalid blob: bad_magic");
-  expect_one_line_error(run("verify " + path("hermite.plan.json") + " --scalar float"), 2, "invalid blob: bad_magic");
   ASSERT_EQ(run("export " + path("hermite.plan.json") + " -o " + path("good.mqt")).status, 0);
   expect_one_line_error(run("verify " + path("good.mqt") + " --scalar q1.2"), 2, "--scalar");
 }

@@ -9,3 +9,14 @@ target_compile_definitions(mqrbf_ux_tests PRIVATE
 add_dependencies(mqrbf_ux_tests mqrbf mqrbf_plan_from_code)
 mqrbf_set_warnings(mqrbf_ux_tests)
 gtest_discover_tests(mqrbf_ux_tests DISCOVERY_TIMEOUT 60)
+
+# mqrbf verify: the safety report, as a library check and as the command.
+add_executable(mqrbf_verify_tests verify_test.cpp)
+target_link_libraries(mqrbf_verify_tests PRIVATE mqrbf::export nlohmann_json::nlohmann_json GTest::gtest_main)
+target_include_directories(mqrbf_verify_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_compile_definitions(mqrbf_verify_tests PRIVATE
+  MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  MQRBF_TOOL="$<TARGET_FILE:mqrbf>")
+add_dependencies(mqrbf_verify_tests mqrbf)
+mqrbf_set_warnings(mqrbf_verify_tests)
+gtest_discover_tests(mqrbf_verify_tests DISCOVERY_TIMEOUT 60)

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
@@ -86,6 +87,9 @@ struct VerifyOptions {
   std::int64_t period_ns = 1'000'000;  // the grid: 1 ms
   double position_tolerance = 1e-3;    // in the plan's unit
   double derivative_tolerance = 0.01;  // share of the limit
+  // Called now and then with (samples evaluated, samples in all): a fine grid over a
+  // long motion in a 64-bit fixed format takes seconds.
+  std::function<void(std::size_t done, std::size_t total)> progress;
 };
 
 // Evaluates the blob with Evaluator<its scalar> at every period in [0, T] (and at T),

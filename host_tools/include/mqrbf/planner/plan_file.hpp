@@ -30,6 +30,11 @@ struct Plan {
   std::string name;
   Trajectory trajectory;
   std::optional<Limits> limits;
+  // What the trajectory was asked to do, so that verify can check it did: the task's
+  // waypoints (one row per knot) and end conditions. Absent from plans written before
+  // they were recorded.
+  std::optional<Eigen::MatrixXd> waypoints;
+  std::optional<Boundary> boundary;
   Metrics metrics;
   SolverReport solver;
 };

@@ -1,0 +1,137 @@
+#include "mqrbf/planner/safety.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "mqrbf/planner/analysis.hpp"
+#include "mqrbf/planner/optimize.hpp"
+
+namespace mqrbf::planner {
+namespace {
+
+const std::vector<double>& limit_list(const Limits& limits, int order) {
+  return order == 1 ? limits.velocity : order == 2 ? limits.acceleration : limits.jerk;
+}
+
+const Peak& peak_of(const JointMetrics& joint, int order) {
+  return order == 1 ? joint.velocity : order == 2 ? joint.acceleration : joint.jerk;
+}
+
+std::string number(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", x);
+  return buffer;
+}
+
+}  // namespace
+
+double EndCheck::deviation() const { return std::abs(actual - required); }
+
+const LimitCheck* SafetyReport::tightest_limit() const {
+  const auto it = std::min_element(limits.begin(), limits.end(),
+                                   [](const LimitCheck& a, const LimitCheck& b) { return a.margin() < b.margin(); });
+  return it == limits.end() ? nullptr : &*it;
+}
+
+const EndCheck* SafetyReport::worst_end() const {
+  // Worst relative to its own tolerance: the one nearest to failing.
+  const auto it = std::max_element(ends.begin(), ends.end(), [](const EndCheck& a, const EndCheck& b) {
+    return a.deviation() / a.tolerance < b.deviation() / b.tolerance;
+  });
+  return it == ends.end() ? nullptr : &*it;
+}
+
+const WaypointCheck* SafetyReport::worst_waypoint() const {
+  const auto it = std::max_element(waypoints.begin(), waypoints.end(),
+                                   [](const WaypointCheck& a, const WaypointCheck& b) { return a.residual < b.residual; });
+  return it == waypoints.end() ? nullptr : &*it;
+}
+
+bool SafetyReport::safe() const { return first_failure().empty(); }
+
+std::string SafetyReport::first_failure() const {
+  if (!limits_checked()) return "no limits to check against (give --limits TASK.yaml)";
+  for (const LimitCheck& check : limits) {
+    if (!check.holds()) {
+      return "joint " + std::to_string(check.joint + 1) + " " + std::string(derivative_name(check.order)) + " peak " +
+             number(check.peak + check.numeric_error) + " exceeds its limit " + number(check.limit) + " at t = " +
+             number(check.time) + " s";
+    }
+  }
+  for (const EndCheck& check : ends) {
+    if (!check.holds()) {
+      return "joint " + std::to_string(check.joint + 1) + " " + std::string(derivative_name(check.order)) + " at the " +
+             (check.at_end ? "end" : "start") + " is " + number(check.actual) + ", not " + number(check.required);
+    }
+  }
+  if (const WaypointCheck* worst = worst_waypoint(); worst && worst->residual > position_tolerance) {
+    return "joint " + std::to_string(worst->joint + 1) + " misses waypoint " + std::to_string(worst->knot + 1) + " by " +
+           number(worst->residual);
+  }
+  if (numeric && !numeric->within_tolerance()) {
+    return "the evaluator's error in " + to_string(numeric->scalar) + " exceeds the tolerance";
+  }
+  return "";
+}
+
+SafetyReport check_safety(const Trajectory& trajectory, const SafetyExpectations& expectations,
+                          const SafetyTolerances& tolerances, const std::optional<VerifyReport>& numeric) {
+  SafetyReport report;
+  report.position_tolerance = tolerances.position;
+  report.numeric = numeric;
+  const Metrics metrics = analyze(trajectory);
+  const int n = trajectory.joint_count();
+  const double T = trajectory.duration();
+
+  if (expectations.limits) {
+    for (int j = 0; j < n; ++j) {
+      for (int order = 1; order <= 3; ++order) {
+        const Peak& peak = peak_of(metrics.joints[static_cast<std::size_t>(j)], order);
+        report.limits.push_back({.joint = j,
+                                 .order = order,
+                                 .peak = peak.value,
+                                 .time = peak.time,
+                                 .limit = limit_list(*expectations.limits, order)[static_cast<std::size_t>(j)],
+                                 .numeric_error = numeric ? numeric->max_error[order] : 0.0});
+      }
+    }
+  }
+
+  if (expectations.boundary) {
+    for (int j = 0; j < n; ++j) {
+      for (const bool at_end : {false, true}) {
+        const EndConditions& end = at_end ? expectations.boundary->end : expectations.boundary->start;
+        for (int order = 1; order <= 3; ++order) {
+          const std::optional<double>& required = end.of_order(order);
+          if (!required) continue;
+          // The scale a deviation is judged on: the limit, or the motion's own peak.
+          double scale = expectations.limits
+                             ? limit_list(*expectations.limits, order)[static_cast<std::size_t>(j)]
+                             : peak_of(metrics.joints[static_cast<std::size_t>(j)], order).value;
+          scale = std::max(scale, 1e-9);
+          report.ends.push_back({.joint = j,
+                                 .at_end = at_end,
+                                 .order = order,
+                                 .required = *required,
+                                 .actual = trajectory.derivative(j, order, at_end ? T : 0.0),
+                                 .tolerance = tolerances.derivative * scale});
+        }
+      }
+    }
+  }
+
+  if (expectations.waypoints) {
+    const Eigen::MatrixXd& waypoints = *expectations.waypoints;
+    for (Eigen::Index i = 0; i < waypoints.rows(); ++i) {
+      const double x = trajectory.knots[static_cast<std::size_t>(i)];
+      for (int j = 0; j < n; ++j) {
+        report.waypoints.push_back(
+            {.joint = j, .knot = static_cast<int>(i), .residual = std::abs(trajectory.derivative(j, 0, x) - waypoints(i, j))});
+      }
+    }
+  }
+  return report;
+}
+
+}  // namespace mqrbf::planner
