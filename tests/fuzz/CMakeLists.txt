@@ -13,7 +13,8 @@ if(NOT MQRBF_CLANGXX)
   return()
 endif()
 
-set(fuzzer ${CMAKE_CURRENT_BINARY_DIR}/mqrbf_blob_fuzzer)
+# Beside the other programs, not at the custom target's own path (Ninja refuses both).
+set(fuzzer ${CMAKE_BINARY_DIR}/bin/mqrbf_blob_fuzzer)
 file(GLOB firmware_headers CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/firmware/include/mqrbf/*.hpp)
 add_custom_command(OUTPUT ${fuzzer}
   COMMAND ${MQRBF_CLANGXX} -std=c++20 -O1 -g -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
