@@ -44,7 +44,7 @@ target_link_libraries(mqrbf PRIVATE mqrbf::export)
 
 # Fixed-rate sampling and the ROS 2 trajectory YAML (library), the sample and plot
 # commands and their gnuplot driver (tool).
-target_sources(mqrbf_planner PRIVATE src/sampling.cpp src/ros_export.cpp)
+target_sources(mqrbf_planner PRIVATE src/sampling.cpp src/ros_export.cpp src/blob_evaluator.cpp)
 target_sources(mqrbf PRIVATE
   cli/figures.cpp
   cli/gnuplot.cpp

@@ -19,11 +19,11 @@
 #include "mqrbf/blob.hpp"
 #include "mqrbf/bus_load.hpp"
 #include "mqrbf/control_loop.hpp"
-#include "mqrbf/evaluator.hpp"
 #include "mqrbf/hal/linux/posix_clock.hpp"
 #include "mqrbf/hal/linux/socketcan_bus.hpp"
+#include "mqrbf/planner/blob_evaluator.hpp"
 #include "mqrbf/planner/export.hpp"
-#include "mqrbf/setpoint_source.hpp"
+#include "mqrbf/planner/scalar_type.hpp"
 
 namespace mqrbf::cli {
 namespace {
@@ -193,19 +193,20 @@ void print_summary(std::ostream& out, const RunOptions& options, const control::
   }
 }
 
-template <typename Scalar>
-int run_with(const RunOptions& options, const BlobView& view, control::LoopConfig config) {
-  Evaluator<Scalar> evaluator;
+// The evaluator is the blob's format's (blob_evaluator.cpp instantiates them all); the
+// loop is not a template, it asks the SetpointSource interface.
+int run_with(const RunOptions& options, const BlobView& view, control::LoopConfig config,
+             planner::BlobEvaluator& evaluator) {
   if (const Status status = evaluator.init(view, config.period); !status.ok()) {
     return report_error(options.blob_path + ": " + status.str() + " (" + describe(status.code()) + ")", kExitBadInput);
   }
   std::array<control::JointLimits, kMaxJoints> limits{};
-  if (!control::blob_limits<Scalar>(view, limits.data())) {
+  if (!evaluator.limits(view, limits.data())) {
     return report_error(options.blob_path + ": the blob has no limits; the controlled stop needs them "
                         "(export from a plan with limits)", kExitBadInput);
   }
   for (std::size_t i = 0; i < config.drive_count; ++i) config.drives[i].limits = limits[i];
-  const control::EvaluatorSource<Scalar> source(evaluator);
+  const control::SetpointSource& source = evaluator;
 
   const control::TrafficConfig traffic{.profile = config.profile,
                                        .drives = config.drive_count,
@@ -331,13 +332,14 @@ int run(const RunOptions& options) {
   config.startup_timeout = *startup_timeout;
   config.hold_ticks = options.hold_ticks;
 
-  switch (view.scalar) {
-    case ScalarFormat::f32: return run_with<float>(options, view, config);
-    case ScalarFormat::f64: return run_with<double>(options, view, config);
-    default:
-      return report_error(options.blob_path + ": run evaluates float and double blobs; export with --scalar float",
-                          kExitBadInput);
+  const planner::ScalarChoice scalar{view.scalar, view.fraction_bits};
+  const std::unique_ptr<planner::BlobEvaluator> evaluator = planner::make_blob_evaluator(scalar);
+  if (!evaluator) {
+    return report_error(options.blob_path + ": scalar format " + planner::to_string(scalar) + ": the host runs " +
+                            planner::host_scalar_formats(),
+                        kExitBadInput);
   }
+  return run_with(options, view, config, *evaluator);
 }
 
 }  // namespace
@@ -351,7 +353,7 @@ Runner add_run_command(CLI::App& app) {
       "Exit status: 0 finished, 2 bad input (blob, flags, bus load over budget), 3 stopped by a fault\n"
       "(controlled stop; the reason is on stderr), 4 the drives did not start (nothing moved).\n"
       "Frames and bus-load arithmetic: docs/can-protocol.md.");
-  command->add_option("blob", options->blob_path, "Trajectory blob (.mqt), float or double")->required();
+  command->add_option("blob", options->blob_path, "Trajectory blob (.mqt): float, double or fixed point")->required();
   command->add_option("--iface", options->iface, "SocketCAN interface")->capture_default_str();
   command->add_option("--period", options->period, "Loop period (1ms, 500us, …)")->capture_default_str();
   command->add_option("--profile", options->profile, "Setpoint frames: cia402, cia402-ff or fd")->capture_default_str();

@@ -65,8 +65,9 @@ Runner add_sample_command(CLI::App& app) {
   command->footer(
       "Sample k is at t = k / rate exactly, up to the last one at or before T (T itself when it is on\n"
       "the grid). Units are the plan's (deg or rad); the header names them. A blob (.mqt, recognised by\n"
-      "its magic) is evaluated by the firmware's Evaluator in its own number format (double or float),\n"
-      "at a period of whole nanoseconds, as the controller runs it.\n"
+      "its magic) is evaluated by the firmware's Evaluator in its own number format (double, float,\n"
+      "or fixed point q3.28 … q23.8 and q7.56 … q47.16 in steps of 4), at a period of whole\n"
+      "nanoseconds, as the controller runs it.\n"
       "Examples:\n"
       "  mqrbf sample puma.plan.json --rate 1000 -o puma.csv\n"
       "  mqrbf sample puma.mqt --rate 500");

@@ -2,8 +2,10 @@
 
 #include <charconv>
 #include <cmath>
+#include <memory>
 
-#include "mqrbf/evaluator.hpp"
+#include "mqrbf/planner/blob_evaluator.hpp"
+#include "mqrbf/planner/scalar_type.hpp"
 
 namespace mqrbf::planner {
 
@@ -74,10 +76,8 @@ Result<Samples> sample(const Trajectory& trajectory, double rate) {
 
 namespace {
 
-// Every tick k · period_ns ≤ T of the blob, evaluated in Scalar exactly as the controller does.
-template <typename Scalar>
-Result<Samples> sample_in(const BlobView& blob, double rate, std::int64_t period_ns) {
-  Evaluator<Scalar> evaluator;
+// Every tick k · period_ns ≤ T of the blob, evaluated in its format exactly as the controller does.
+Result<Samples> sample_in(BlobEvaluator& evaluator, const BlobView& blob, double rate, std::int64_t period_ns) {
   if (!evaluator.init(blob, period_ns).ok()) {
     return Error{"the blob cannot be evaluated (not a view parse_blob filled)"};
   }
@@ -85,17 +85,17 @@ Result<Samples> sample_in(const BlobView& blob, double rate, std::int64_t period
   std::vector<std::string> names;
   for (int j = 0; j < blob.joint_count; ++j) names.push_back("q" + std::to_string(j + 1));
   Samples s = allocate(rate, blob.units == AngleUnits::deg ? Units::deg : Units::rad, std::move(names), last + 1);
-  Setpoints<Scalar> out;
+  control::JointState out[kMaxJoints];
   for (std::int64_t k = 0; k <= last; ++k) {
     s.time.push_back(static_cast<double>(k) / rate);
     evaluator.sample_at_ns(k * period_ns, out);
     const auto row = static_cast<Eigen::Index>(k);
     for (std::size_t j = 0; j < blob.joint_count; ++j) {
       const auto col = static_cast<Eigen::Index>(j);
-      s.values[kPosition](row, col) = to_double(out.q[j]);
-      s.values[kVelocity](row, col) = to_double(out.v[j]);
-      s.values[kAcceleration](row, col) = to_double(out.a[j]);
-      s.values[kJerk](row, col) = to_double(out.j[j]);
+      s.values[kPosition](row, col) = out[j].q;
+      s.values[kVelocity](row, col) = out[j].v;
+      s.values[kAcceleration](row, col) = out[j].a;
+      s.values[kJerk](row, col) = out[j].j;
     }
   }
   return s;
@@ -113,14 +113,14 @@ Result<Samples> sample(const BlobView& blob, double rate) {
     return Error{"--rate: " + rate_text(rate) + " is not a whole number of nanoseconds per tick (" + shortest(period) +
                  " ns); a blob is sampled as the controller runs it"};
   }
-  switch (blob.scalar) {
-    case ScalarFormat::f64: return sample_in<double>(blob, rate, period_ns);
-    case ScalarFormat::f32: return sample_in<float>(blob, rate, period_ns);
-    case ScalarFormat::q32:
-    case ScalarFormat::q64: break;
+  const std::unique_ptr<BlobEvaluator> evaluator = make_blob_evaluator({blob.scalar, blob.fraction_bits});
+  if (!evaluator) {
+    // Only fixed point can be uncovered: parse_blob gives float formats no fraction bits.
+    const int bits = blob.scalar == ScalarFormat::q64 ? 64 : 32;
+    return Error{"scalar format " + fixed_point_name(bits, blob.fraction_bits) + ": the host samples " +
+                 host_scalar_formats()};
   }
-  return Error{"a fixed-point blob: sampling evaluates double and float blobs (mqrbf verify evaluates this one in "
-               "its own format)"};
+  return sample_in(*evaluator, blob, rate, period_ns);
 }
 
 std::string samples_to_csv(const Samples& samples) {

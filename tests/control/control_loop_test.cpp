@@ -383,15 +383,24 @@ TEST(ControlLoop, ASetpointBeyondTheDriveRangeIsNeverSent) {
   }
 }
 
-TEST(ControlLoop, RunsThePumaBlobThroughTheEvaluator) {
+// The PUMA blob in float and in fixed point (q10.21, q31.32): the loop is one
+// instantiation for every format, only the evaluator behind EvaluatorSource differs.
+template <typename Scalar>
+class PumaBlob : public ::testing::Test {};
+using BlobScalars = ::testing::Types<float, Fixed<std::int32_t, 21>, Fixed<std::int64_t, 32>>;
+TYPED_TEST_SUITE(PumaBlob, BlobScalars);
+
+TYPED_TEST(PumaBlob, RunsThroughTheEvaluatorToTheFinalWaypoint) {
+  using Scalar = TypeParam;
+  constexpr planner::ScalarChoice scalar{ScalarTraits<Scalar>::format, ScalarTraits<Scalar>::fraction_bits};
   const planner::Plan plan = testing::puma_plan();
-  const std::vector<std::byte> bytes = testing::blob_of(plan, testing::kFloat);
+  const std::vector<std::byte> bytes = testing::blob_of(plan, scalar);
   const BlobView view = testing::parse_or_fail(bytes);
-  Evaluator<float> evaluator;
+  Evaluator<Scalar> evaluator;
   ASSERT_TRUE(evaluator.init(view, kMs).ok());
-  const EvaluatorSource<float> source(evaluator);
+  const EvaluatorSource<Scalar> source(evaluator);
   std::array<JointLimits, kMaxJoints> limits{};
-  ASSERT_TRUE(blob_limits<float>(view, limits.data()));
+  ASSERT_TRUE(blob_limits<Scalar>(view, limits.data()));
   EXPECT_DOUBLE_EQ(limits[0].velocity, 100.0);  // examples/puma560.yaml
   EXPECT_DOUBLE_EQ(limits[5].jerk, 70.0);
   EXPECT_EQ(source.last_tick(), 9097u);
@@ -417,12 +426,23 @@ TEST(ControlLoop, RunsThePumaBlobThroughTheEvaluator) {
   ASSERT_EQ(loop.configure(config), ConfigStatus::ok);
   const RunSummary summary = loop.run();
   ASSERT_EQ(summary.state, LoopState::finished);
-  // Against the planner's own double evaluation: within one count.
+  // Against the planner's own double evaluation: within one count for float; for fixed
+  // point half a count of rounding plus 4096 ulp of the format (mqrbf verify measures
+  // about 1000 ulp of evaluation error for this plan).
+  double tolerance = 1.0;
+  if constexpr (is_fixed_point_v<Scalar>) tolerance = 0.5 + std::ldexp(4096.0, -scalar.fraction_bits) * kCountsPerUnit;
+  ASSERT_FALSE(decoded.empty());
   for (std::size_t n = 0; n < decoded.size(); n += 37) {
     const sim::DecodedSetpoint& d = decoded[n];
     const double t = std::min(d.sync * 1e-3, plan.trajectory.knots.back());
-    const double q = plan.trajectory.at_time(t).q[d.node - 1];
-    ASSERT_NEAR(d.setpoint.position, q * kCountsPerUnit, 1.0) << "tick " << d.sync;
+    const planner::State state = plan.trajectory.at_time(t);
+    const Eigen::Index joint = d.node - 1;
+    ASSERT_NEAR(d.setpoint.position, state.q[joint] * kCountsPerUnit, tolerance) << "tick " << d.sync;
+    if constexpr (is_fixed_point_v<Scalar>) {
+      ASSERT_NEAR(d.setpoint.velocity, state.v[joint] * kCountsPerUnit, tolerance) << "tick " << d.sync;
+      ASSERT_NEAR(d.setpoint.acceleration, state.a[joint] * kCountsPerUnit, tolerance) << "tick " << d.sync;
+      ASSERT_NEAR(d.setpoint.jerk, state.j[joint] * kCountsPerUnit, tolerance) << "tick " << d.sync;
+    }
   }
   // The end: the final waypoint of examples/puma560.yaml.
   const double final_waypoint[6] = {55, 35, 30, 10, 70, 25};

@@ -19,6 +19,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cli_support.hpp"
+#include "mqrbf/planner/export.hpp"
+#include "mqrbf/planner/plan_file.hpp"
 
 namespace {
 
@@ -170,15 +172,61 @@ TEST_F(Ux, SampleOfABlobIsTheFirmwaresEvaluationOfThePlan) {
   }
 }
 
-TEST_F(Ux, SampleOfABlobNeedsAWholeNanosecondPeriodAndAFloatingPointFormat) {
+// A fixed-point blob (q<I>.<F>) sampled in its own format: near the plan, within 4096
+// ulp of the format (mqrbf verify measures about 1000 for the PUMA plan in q10.21 and
+// q31.32: the rounded weights and kernels of some thirty terms), and every number an
+// exact multiple of 2^−F, which a double or float evaluation would not give.
+TEST_F(Ux, SampleOfAFixedPointBlobIsTheFirmwaresEvaluationInThatFormat) {
+  const Outcome from_plan = run("sample " + plan().string() + " --rate 500");
+  for (const auto& [scalar, fraction_bits] : {std::pair{"q10.21", 21}, std::pair{"q31.32", 32}}) {
+    SCOPED_TRACE(scalar);
+    const fs::path blob = dir_ / (std::string(scalar) + ".mqt");
+    const Outcome exported = run("export " + plan().string() + " --scalar " + scalar + " -o " + blob.string());
+    ASSERT_EQ(exported.status, 0) << exported.err;
+    const Outcome from_blob = run("sample " + blob.string() + " --rate 500");
+    // expect_blob_samples_near_plan allows relative · (100 + |x|): 4096 ulp at x = 0.
+    expect_blob_samples_near_plan(from_blob, from_plan, std::ldexp(4096.0, -fraction_bits) / 100.0);
+    const std::vector<std::string> lines = lines_of(from_blob.out);
+    for (std::size_t i = 1; i < lines.size(); i += 7) {
+      const std::vector<double> values = numbers_of(lines[i]);
+      for (std::size_t c = 1; c < values.size(); ++c) {
+        const double raw = std::ldexp(values[c], fraction_bits);
+        ASSERT_EQ(raw, std::floor(raw)) << "line " << i << " column " << c << ": " << values[c];
+      }
+    }
+  }
+}
+
+TEST_F(Ux, SampleOfABlobNeedsAWholeNanosecondPeriod) {
   const fs::path blob = dir_ / "puma.mqt";
   ASSERT_EQ(run("export " + plan().string() + " --format blob --scalar double -o " + blob.string()).status, 0);
   expect_bad_input(run("sample " + blob.string() + " --rate 3"), "--rate");
-  const fs::path fixed = dir_ / "fixed.mqt";
-  const Outcome exported = run("export " + plan().string() + " --scalar q8.23 --position-tolerance 1000 "
-                               "--derivative-tolerance 1000 -o " + fixed.string());
+}
+
+// q29.2 is a valid blob the firmware evaluates, but not one of the formats the host
+// tools are built for (parse_scalar refuses it, so it is encoded here directly).
+TEST_F(Ux, SampleAndRunRefuseAFixedPointFormatTheHostDoesNotCover) {
+  const mqrbf::planner::Result<mqrbf::planner::Plan> loaded = mqrbf::planner::load_plan(plan());
+  ASSERT_TRUE(loaded) << loaded.error().message;
+  const mqrbf::planner::Result<mqrbf::planner::BlobContents> contents = mqrbf::planner::blob_contents(
+      loaded->trajectory, loaded->limits, {mqrbf::ScalarFormat::q32, 2});
+  ASSERT_TRUE(contents) << contents.error().message;
+  const mqrbf::planner::Result<std::vector<std::byte>> bytes = mqrbf::planner::encode_blob(*contents);
+  ASSERT_TRUE(bytes) << bytes.error().message;
+  const fs::path blob =
+      write("q29.2.mqt", std::string(reinterpret_cast<const char*>(bytes->data()), bytes->size()));
+  expect_bad_input(run("sample " + blob.string()), "q29.2.mqt: scalar format q29.2: the host samples double, float, q3.28");
+  // Refused before the bus is opened: the interface need not exist.
+  expect_bad_input(run("run " + blob.string() + " --iface mqrbf-none"),
+                   "q29.2.mqt: scalar format q29.2: the host runs double, float, q3.28");
+}
+
+// A covered fixed-point format gets past the blob checks (evaluator, limits) to the bus.
+TEST_F(Ux, RunTakesAFixedPointBlobAsFarAsTheBus) {
+  const fs::path blob = dir_ / "q10.21.mqt";
+  const Outcome exported = run("export " + plan().string() + " --scalar q10.21 -o " + blob.string());
   ASSERT_EQ(exported.status, 0) << exported.err;
-  expect_bad_input(run("sample " + fixed.string()), "fixed.mqt: a fixed-point blob");
+  expect_bad_input(run("run " + blob.string() + " --iface mqrbf-none"), "mqrbf: --iface: ");
 }
 
 TEST_F(Ux, SampleBadInput) {

@@ -55,7 +55,8 @@ class EvaluatorSource final : public SetpointSource {
 // ramp; false when it carries none (or its numbers are not Scalar's).
 template <typename Scalar>
 bool blob_limits(const BlobView& blob, JointLimits* out) {
-  if (!blob.has_limits || blob.scalar != ScalarTraits<Scalar>::format || scalar_size(blob.scalar) != sizeof(Scalar)) {
+  if (!blob.has_limits || blob.scalar != ScalarTraits<Scalar>::format ||
+      blob.fraction_bits != ScalarTraits<Scalar>::fraction_bits || scalar_size(blob.scalar) != sizeof(Scalar)) {
     return false;
   }
   const auto read = [&](int kind, std::size_t joint) {

@@ -69,10 +69,10 @@ def read_run_summary(path):
     return summary
 
 
-def check_setpoints(sim_rows, ref, final, scale, ticks, joints, zero_feedforward):
-    """Every decoded setpoint against the reference at its tick, within one count.
+def check_setpoints(sim_rows, ref, final, scale, ticks, joints, zero_feedforward, tolerance):
+    """Every decoded setpoint against the reference at its tick, within `tolerance` counts.
 
-    Within one count of the rounded reference: |decoded − x·scale| ≤ 1.5.
+    Float: within one count of the rounded reference, |decoded − x·scale| ≤ 1.5.
     """
     last_tick = len(ref) - 1
     by_node = {}
@@ -91,8 +91,7 @@ def check_setpoints(sim_rows, ref, final, scale, ticks, joints, zero_feedforward
             want = [x * scale for x in ref[sync][node - 1]] if sync <= last_tick else held
             if zero_feedforward:
                 want = want[:2] + [0.0, 0.0]
-            if (abs(r[4] - want[0]) > 1.5 or abs(r[5] - want[1]) > 1.5 or abs(r[6] - want[2]) > 1.5
-                    or abs(r[7] - want[3]) > 1.5):
+            if any(abs(r[4 + i] - want[i]) > tolerance for i in range(4)):
                 fail(f"node {node} tick {sync}: decoded {r[4:8]}, reference {want}")
         if rows and rows[-1][4] != counts(final[node - 1], scale):
             fail(f"node {node}: ends at {rows[-1][4]} counts, final waypoint {final[node - 1]}")
@@ -224,6 +223,9 @@ def main():
     ap.add_argument("--joints", type=int, default=6)
     ap.add_argument("--zero-feedforward", action="store_true", help="cia402: RPDO1 only, no a and j")
     ap.add_argument("--expect", choices=("finished", "stop"), default="finished")
+    ap.add_argument("--fraction-bits", type=int,
+                    help="a fixed-point blob with F fraction bits: within 0.5 + scale * 4096 * 2^-F counts "
+                         "(rounding, and 4096 ulp of evaluation error; mqrbf verify measures about 1000)")
     args = ap.parse_args()
 
     final, limits = read_task(args.task)
@@ -238,7 +240,8 @@ def main():
         if summary["state"] != "finished":
             fail(f"run ended in state {summary['state']}")
         ref = read_reference(args.reference, args.joints)
-        check_setpoints(sim_rows, ref, final, args.scale, ticks, args.joints, args.zero_feedforward)
+        tolerance = 1.5 if args.fraction_bits is None else 0.5 + args.scale * 4096 * 2.0 ** -args.fraction_bits
+        check_setpoints(sim_rows, ref, final, args.scale, ticks, args.joints, args.zero_feedforward, tolerance)
     else:
         run_rows = list(csv.DictReader(open(args.run_log)))
         stop = check_stop(run_rows, limits, args.scale, args.period_ms / 1000, args.joints)

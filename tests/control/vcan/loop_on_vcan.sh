@@ -5,7 +5,8 @@
 # check_run.py (an independent decoder written from docs/can-protocol.md).
 #
 #   loop_on_vcan.sh MQRBF SOURCE_DIR CASE
-#   CASE: fd (1 kHz, CAN FD, capture checked), cia402 (classic RPDO1 at 2 ms),
+#   CASE: fd (1 kHz, CAN FD, capture checked), cia402 (classic RPDO1 at 2 ms, a
+#         fixed-point q10.21 blob),
 #         heartbeat-stop (node 3 stops its heartbeat: controlled stop, exit 3),
 #         bad-crc (a corrupted blob: exit 2, nothing on the bus)
 set -euo pipefail
@@ -52,11 +53,12 @@ if [ ! -f "$cache/done" ]; then
   mkdir -p "$cache"
   "$mqrbf" plan "$task" --total-time 9.0971 -o "$cache/puma.plan.json" 2>/dev/null
   "$mqrbf" export "$cache/puma.plan.json" --format blob --scalar float -o "$cache/puma.mqt" >/dev/null
+  "$mqrbf" export "$cache/puma.plan.json" --format blob --scalar q10.21 -o "$cache/puma-q10.21.mqt" >/dev/null
   "$mqrbf" sample "$cache/puma.plan.json" --rate 1000 -o "$cache/ref-1000.csv"
   "$mqrbf" sample "$cache/puma.plan.json" --rate 500 -o "$cache/ref-500.csv"
   touch "$cache/done"
 fi
-cp "$cache/puma.plan.json" "$cache/puma.mqt" "$work/"
+cp "$cache/puma.plan.json" "$cache/puma.mqt" "$cache/puma-q10.21.mqt" "$work/"
 step "planned, exported and sampled"
 
 # The emulated guest stalls for up to half a second now and then (the worst lateness
@@ -101,20 +103,25 @@ case $case_name in
     "$python" "$here/check_run.py" --task "$task" --reference "$work/ref.csv" --sim "$work/sim.csv" \
       --run-summary "$work/run.out" --candump "$work/candump.log" --profile fd ;;
   cia402)
+    # The fixed-point run: the same loop with Evaluator<Fixed<int32_t, 21>> behind it,
+    # within 0.5 count of rounding + 4096 ulp (2^-9 deg at 1000 counts/deg) of the plan.
+    # A case of its own would cost another 9 s trajectory in the emulated guest.
+    blob="$work/puma-q10.21.mqt"
     # 1 ms does not fit a 1 Mbit/s bus with classic frames (95.8 %): refused, with advice.
-    if "$mqrbf" run "$work/puma.mqt" --iface vcan0 --profile cia402 --period 1ms 2> "$work/refused.err"; then
+    if "$mqrbf" run "$blob" --iface vcan0 --profile cia402 --period 1ms 2> "$work/refused.err"; then
       echo "cia402 at 1 ms was not refused" >&2; exit 1
     fi
     grep -q -- "--budget: bus load 95.8 %.*would fit: --period 1.373ms" "$work/refused.err" ||
       { cat "$work/refused.err" >&2; exit 1; }
     cp "$cache/ref-500.csv" "$work/ref.csv"
     start_bus
-    "$mqrbf" run "$work/puma.mqt" --iface vcan0 --profile cia402 --period 2ms "${timeout_flags[@]}" > "$work/run.out" || run_status=$?
+    "$mqrbf" run "$blob" --iface vcan0 --profile cia402 --period 2ms "${timeout_flags[@]}" > "$work/run.out" || run_status=$?
     finish_bus
     [ "$run_status" -eq 0 ] || { cat "$work/run.out"; echo "mqrbf run exited $run_status" >&2; exit 1; }
     # RPDO1 carries position and velocity only: the drives decode zero feed-forward.
     "$python" "$here/check_run.py" --task "$task" --reference "$work/ref.csv" --sim "$work/sim.csv" \
-      --run-summary "$work/run.out" --candump "$work/candump.log" --profile cia402 --period-ms 2 --zero-feedforward ;;
+      --run-summary "$work/run.out" --candump "$work/candump.log" --profile cia402 --period-ms 2 --zero-feedforward \
+      --fraction-bits 21 ;;
   heartbeat-stop)
     start_bus --fault 3:heartbeat-stop@1000
     "$mqrbf" run "$work/puma.mqt" --iface vcan0 --profile fd --log "$work/run.csv" "${timeout_flags[@]}" > "$work/run.out" \

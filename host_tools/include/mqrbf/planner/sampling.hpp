@@ -47,9 +47,10 @@ Result<std::int64_t> last_tick(double duration, double rate);
 Result<Samples> sample(const Trajectory& trajectory, double rate);
 
 // A parsed blob evaluated by the firmware's Evaluator in the blob's own number format
-// (double or float), as the controller would at that rate: the period 10⁹ / rate must
-// be a whole number of nanoseconds. Joints are named q1 … qn (a blob carries no names).
-// Fixed-point blobs are refused (`mqrbf verify` evaluates them in their format).
+// (double, float or fixed point), as the controller would at that rate: the period
+// 10⁹ / rate must be a whole number of nanoseconds. Joints are named q1 … qn (a blob
+// carries no names). A fixed-point format outside host_supports (scalar_type.hpp) is
+// an Error naming it and the formats the host covers.
 Result<Samples> sample(const BlobView& blob, double rate);
 
 // Header "t [s],q1 [deg],q1' [deg/s],q1'' [deg/s^2],q1''' [deg/s^3],q2 [deg],…", then one

@@ -1,11 +1,13 @@
 #pragma once
 // From a number format chosen at run time (a blob's header, --scalar) to the C++ type
 // the firmware's templates are instantiated with. Each fixed-point format is one more
-// instantiation of every template it reaches (about half a second of compile time for
-// the evaluator alone), so the host covers a useful set rather than all 30 + 62:
-// q3.28 … q23.8 and q7.56 … q47.16 in steps of 4. The firmware itself takes any F.
+// instantiation of every template it reaches (about 4 s of compile time for the
+// evaluator alone), so the host covers a useful set rather than all 30 + 62, and only
+// blob_evaluator.cpp instantiates them: q3.28 … q23.8 and q7.56 … q47.16 in steps of
+// 4. The firmware itself takes any F.
 
 #include <cstdint>
+#include <string>
 #include <type_traits>
 #include <utility>
 
@@ -26,6 +28,20 @@ constexpr bool host_supports(ScalarFormat format, int fraction_bits) {
     return fraction_bits >= kMinFraction64 && fraction_bits <= kMaxFraction64 && fraction_bits % kStep64 == 0;
   }
   return fraction_bits == 0;
+}
+
+// "q<I>.<F>" of a fixed-point format of `bits` bits, I = bits − 1 − F (to_string of
+// ScalarChoice lives in mqrbf_export; the planner library names formats with this).
+inline std::string fixed_point_name(int bits, int fraction_bits) {
+  return "q" + std::to_string(bits - 1 - fraction_bits) + "." + std::to_string(fraction_bits);
+}
+
+// "double, float, q3.28 … q23.8, q7.56 … q47.16 (F a multiple of 4)", for a message
+// refusing a format outside host_supports.
+inline std::string host_scalar_formats() {
+  return "double, float, " + fixed_point_name(32, kMaxFraction32) + " … " + fixed_point_name(32, kMinFraction32) +
+         ", " + fixed_point_name(64, kMaxFraction64) + " … " + fixed_point_name(64, kMinFraction64) +
+         " (F a multiple of " + std::to_string(kStep64) + ")";
 }
 
 namespace detail {
