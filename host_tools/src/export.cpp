@@ -15,7 +15,7 @@
 #include <utility>
 
 #include "mqrbf/crc32.hpp"
-#include "mqrbf/evaluator.hpp"
+#include "mqrbf/planner/blob_evaluator.hpp"
 #include "mqrbf/planner/scalar_type.hpp"
 
 namespace mqrbf::planner {
@@ -78,16 +78,15 @@ struct Sample {
   double x[4][kMaxJoints] = {};
 };
 
-template <typename Scalar>
-Sample sample_of(const Evaluator<Scalar>& evaluator, std::int64_t t_ns) {
-  Setpoints<Scalar> out;
+Sample sample_of(const BlobEvaluator& evaluator, std::int64_t t_ns) {
+  control::JointState out[kMaxJoints];
   evaluator.sample_at_ns(t_ns, out);
   Sample s;
-  for (std::size_t j = 0; j < kMaxJoints; ++j) {
-    s.x[0][j] = to_double(out.q[j]);
-    s.x[1][j] = to_double(out.v[j]);
-    s.x[2][j] = to_double(out.a[j]);
-    s.x[3][j] = to_double(out.j[j]);
+  for (std::size_t j = 0; j < evaluator.joint_count(); ++j) {
+    s.x[0][j] = out[j].q;
+    s.x[1][j] = out[j].v;
+    s.x[2][j] = out[j].a;
+    s.x[3][j] = out[j].j;
   }
   return s;
 }
@@ -390,25 +389,20 @@ Result<VerifyReport> verify_blob(const BlobView& blob, const Trajectory& referen
   }
   const std::vector<std::int64_t> times = grid(static_cast<std::int64_t>(blob.duration_ns), options.period_ns);
   const ScalarChoice scalar{blob.scalar, blob.fraction_bits};
-  std::optional<std::vector<Sample>> evaluated =
-      with_scalar_type(scalar, [&](auto type) -> std::optional<std::vector<Sample>> {
-        using Scalar = typename decltype(type)::type;
-        Evaluator<Scalar> evaluator;
-        if (!evaluator.init(blob, options.period_ns).ok()) return std::nullopt;
-        std::vector<Sample> samples;
-        samples.reserve(times.size());
-        constexpr std::size_t kProgressEvery = 4096;
-        for (const std::int64_t t : times) {
-          samples.push_back(sample_of(evaluator, t));
-          if (options.progress && samples.size() % kProgressEvery == 0) options.progress(samples.size(), times.size());
-        }
-        if (options.progress) options.progress(samples.size(), times.size());
-        return samples;
-      });
-  if (!evaluated) {
+  // Every format's evaluator is compiled once, in blob_evaluator.cpp.
+  const std::unique_ptr<BlobEvaluator> evaluator = make_blob_evaluator(scalar);
+  if (!evaluator || !evaluator->init(blob, options.period_ns).ok()) {
     return Error{"the host cannot evaluate scalar format " + to_string(scalar)};
   }
-  VerifyReport report = compare(blob, *evaluated, reference, times, options);
+  std::vector<Sample> evaluated;
+  evaluated.reserve(times.size());
+  constexpr std::size_t kProgressEvery = 4096;
+  for (const std::int64_t t : times) {
+    evaluated.push_back(sample_of(*evaluator, t));
+    if (options.progress && evaluated.size() % kProgressEvery == 0) options.progress(evaluated.size(), times.size());
+  }
+  if (options.progress) options.progress(evaluated.size(), times.size());
+  VerifyReport report = compare(blob, evaluated, reference, times, options);
   report.scalar = scalar;
   return report;
 }
