@@ -4,6 +4,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "blob_report.hpp"
 #include "commands.hpp"
 #include "mqrbf/planner/export.hpp"
@@ -24,6 +26,7 @@ struct VerifyCommandOptions {
   double position_tolerance = 1e-3;
   double derivative_tolerance = 0.01;
   bool quiet = false;
+  bool json = false;
 };
 
 // What is verified: the trajectory as the controller will run it, what it must do, and
@@ -216,6 +219,74 @@ void print_waypoints(std::ostream& out, const planner::SafetyReport& report, con
       << format("%.3g", report.position_tolerance) << ")\n";
 }
 
+// The same report for scripts and CI gates: field names are a contract.
+std::string report_json(const VerifyCommandOptions& options, const Subject& subject,
+                        const planner::SafetyReport& report) {
+  using json = nlohmann::ordered_json;
+  const planner::Trajectory& t = subject.trajectory;
+  const auto name = [&t](int joint) { return std::string(t.joint_name(joint)); };
+  json limits = nullptr;
+  if (report.limits_checked()) {
+    limits = json::array();
+    for (const planner::LimitCheck& c : report.limits) {
+      limits.push_back({{"joint", name(c.joint)},
+                        {"quantity", planner::derivative_name(c.order)},
+                        {"unit", unit_suffix(t.units, c.order)},
+                        {"peak", c.peak + c.numeric_error},
+                        {"limit", c.limit},
+                        {"margin", c.margin()},
+                        {"time", c.time},
+                        {"holds", c.holds()}});
+    }
+  }
+  json ends = nullptr;
+  if (subject.expectations.boundary) {
+    ends = json::array();
+    for (const planner::EndCheck& c : report.ends) {
+      ends.push_back({{"joint", name(c.joint)},
+                      {"quantity", planner::derivative_name(c.order)},
+                      {"at", c.at_end ? "end" : "start"},
+                      {"required", c.required},
+                      {"actual", c.actual},
+                      {"tolerance", c.tolerance},
+                      {"holds", c.holds()}});
+    }
+  }
+  json waypoints = nullptr;
+  if (!report.waypoints.empty()) {
+    waypoints = json::array();
+    for (const planner::WaypointCheck& c : report.waypoints) {
+      waypoints.push_back({{"joint", name(c.joint)},
+                           {"waypoint", c.knot + 1},
+                           {"residual", c.residual},
+                           {"holds", c.residual <= report.position_tolerance}});
+    }
+  }
+  json numeric = nullptr;
+  if (report.numeric) {
+    const planner::VerifyReport& n = *report.numeric;
+    numeric = {{"scalar", planner::to_string(n.scalar)},
+               {"reference", subject.reference_name},
+               {"samples", n.samples},
+               {"period", n.period_s},
+               {"max_error", {{"q", n.max_error[0]}, {"v", n.max_error[1]}, {"a", n.max_error[2]}, {"j", n.max_error[3]}}},
+               {"within_tolerance", n.within_tolerance()}};
+  }
+  const std::string failure = report.first_failure();
+  const json root = {{"input", options.input},
+                     {"units", to_string(t.units)},
+                     {"T", t.duration()},
+                     {"safe", failure.empty()},
+                     {"failure", failure.empty() ? json(nullptr) : json(failure)},
+                     {"limits_from", report.limits_checked() ? json(subject.expectations_source) : json(nullptr)},
+                     {"limits", std::move(limits)},
+                     {"end_conditions", std::move(ends)},
+                     {"waypoints", std::move(waypoints)},
+                     {"position_tolerance", report.position_tolerance},
+                     {"numeric", std::move(numeric)}};
+  return root.dump(2) + "\n";
+}
+
 int run(const VerifyCommandOptions& options) {
   std::optional<planner::ScalarChoice> scalar;
   if (!options.scalar.empty()) {
@@ -268,6 +339,12 @@ int run(const VerifyCommandOptions& options) {
   const planner::SafetyReport report =
       planner::check_safety(subject.trajectory, subject.expectations, tolerances, numeric);
 
+  const std::string failure = report.first_failure();
+  const int status = failure.empty() ? kExitOk : kExitRejected;
+  if (options.json) {
+    std::cout << report_json(options, subject, report);
+    return status;
+  }
   const planner::Trajectory& t = subject.trajectory;
   std::ostringstream out;
   out << options.input << ": " << t.joint_count() << " joints, " << t.knots.size() << " knots, T = "
@@ -283,10 +360,9 @@ int run(const VerifyCommandOptions& options) {
     out << "numeric error: not checked (a plan is exact in double; add --scalar float|q<I>.<F> for the controller's "
            "format)\n";
   }
-  const std::string failure = report.first_failure();
   out << (failure.empty() ? "verdict: safe to run\n" : "verdict: NOT SAFE TO RUN: " + failure + "\n");
   std::cout << out.str();
-  return failure.empty() ? kExitOk : kExitRejected;
+  return status;
 }
 
 }  // namespace
@@ -319,6 +395,7 @@ Runner add_verify_command(CLI::App& app) {
                       "End-condition deviation and derivative error, share of the limit")
       ->capture_default_str();
   command->add_flag("-q,--quiet", options->quiet, "No progress bar");
+  command->add_flag("--json", options->json, "The report as JSON on stdout (the exit status is the same)");
   return [options] { return run(*options); };
 }
 

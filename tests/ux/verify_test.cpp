@@ -239,6 +239,36 @@ TEST_F(Verify, TighterLimitsMovedWaypointsOrOtherEndConditionsFail) {
   EXPECT_NE(ends.out.find("velocity at the end is"), std::string::npos) << ends.out;
 }
 
+TEST_F(Verify, JsonCarriesTheSameChecksForScripts) {
+  const std::string tight = task_with("tight_json.yaml", "jerk:         [60, 66, 85", "jerk:         [60, 66, 70");
+  const Outcome r = run("verify " + path("puma.mqt") + " --plan " + path("puma.plan.json") + " --limits " + tight +
+                        " --json");
+  EXPECT_EQ(r.status, 1) << r.err;
+  const nlohmann::json report = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(report["safe"].get<bool>());
+  EXPECT_NE(report["failure"].get<std::string>().find("joint 3 jerk"), std::string::npos) << report["failure"];
+  EXPECT_EQ(report["limits_from"], tight);
+  ASSERT_EQ(report["limits"].size(), 18u);
+  for (const auto& limit : report["limits"]) {
+    EXPECT_NEAR(limit["margin"].get<double>(), 1.0 - limit["peak"].get<double>() / limit["limit"].get<double>(), 1e-12);
+    EXPECT_EQ(limit["holds"].get<bool>(), limit["peak"].get<double>() <= limit["limit"].get<double>());
+  }
+  const auto& q3_jerk = report["limits"][8];
+  EXPECT_EQ(q3_jerk["joint"], "q3");
+  EXPECT_EQ(q3_jerk["quantity"], "jerk");
+  EXPECT_FALSE(q3_jerk["holds"].get<bool>());
+  EXPECT_EQ(report["end_conditions"].size(), 36u);
+  EXPECT_EQ(report["waypoints"].size(), 24u);
+  EXPECT_EQ(report["numeric"]["scalar"], "float");
+  EXPECT_GT(report["numeric"]["max_error"]["q"].get<double>(), 0.0);  // float rounds
+  // Without a recorded boundary, and in double: not checked is null, not empty.
+  const Outcome bare = run("verify " + path("puma.mqt") + " --json");
+  EXPECT_EQ(bare.status, 0) << bare.err;
+  const nlohmann::json plain = nlohmann::json::parse(bare.out);
+  EXPECT_TRUE(plain["end_conditions"].is_null());
+  EXPECT_TRUE(plain["waypoints"].is_null());
+}
+
 TEST_F(Verify, APlanWithoutLimitsIsNotCalledSafe) {
   nlohmann::ordered_json json = nlohmann::ordered_json::parse(slurp(path("puma.plan.json")));
   json.erase("limits");
