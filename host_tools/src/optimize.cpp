@@ -479,6 +479,28 @@ struct Attempt {
   int iterations = 0;
 };
 
+// A start's end may win only once the full analysis (not the optimiser's coarser one)
+// finds every limit met and the fixed T kept.
+template <typename R>
+void conclude(Attempt<R>& attempt, R result, const Task& task, const Objective& objective, const Metrics& metrics,
+              const Solved& solved, const char* method) {
+  if (auto broken = limits_broken(task, metrics, solved.status)) {
+    attempt.result = *broken;
+    return;
+  }
+  if (auto missed = total_time_missed(objective, metrics.duration, solved.status)) {
+    attempt.result = *missed;
+    return;
+  }
+  result.report.method = method;
+  result.report.status = solved.status;
+  result.report.evaluations = attempt.evaluations;
+  result.report.iterations = solved.iterations;
+  result.report.objective = solved.objective;
+  attempt.value = objective_value(objective, metrics.duration, metrics.jerk_index);
+  attempt.result = std::move(result);
+}
+
 // Runs solve from the first start and options.starts − 1 drawn ones, and keeps the
 // best verified end (ties, within the relative tolerance: the earliest). With no
 // start feasible, the first start's error is the one returned, so one start behaves
@@ -578,24 +600,10 @@ Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective&
           return attempt;
         }
         const Metrics metrics = analyze(**built);
-        if (auto broken = limits_broken(task, metrics, solved.status)) {
-          attempt.result = *broken;
-          return attempt;
-        }
-        if (auto missed = total_time_missed(objective, metrics.duration, solved.status)) {
-          attempt.result = *missed;
-          return attempt;
-        }
         OptimizedIntervals result;
         result.intervals = x;
         result.trajectory = std::move(built).value();
-        result.report.method = "slsqp (finite differences)";
-        result.report.status = solved.status;
-        result.report.evaluations = problem.evaluations();
-        result.report.iterations = solved.iterations;
-        result.report.objective = solved.objective;
-        attempt.value = objective_value(objective, metrics.duration, metrics.jerk_index);
-        attempt.result = std::move(result);
+        conclude(attempt, std::move(result), task, objective, metrics, solved, "slsqp (finite differences)");
         return attempt;
       });
   if (best) best->report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -700,23 +708,8 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
       return attempt;
     }
     result.trajectory = std::move(trajectory).value();
-    // Verify with the full analysis, not the optimiser's coarser one.
     const Metrics metrics = analyze(result.trajectory);
-    if (auto broken = limits_broken(task, metrics, solved.status)) {
-      attempt.result = *broken;
-      return attempt;
-    }
-    if (auto missed = total_time_missed(objective, metrics.duration, solved.status)) {
-      attempt.result = *missed;
-      return attempt;
-    }
-    result.report.method = "slsqp";
-    result.report.status = solved.status;
-    result.report.evaluations = problem.evaluations();
-    result.report.iterations = solved.iterations;
-    result.report.objective = solved.objective;
-    attempt.value = objective_value(objective, metrics.duration, metrics.jerk_index);
-    attempt.result = std::move(result);
+    conclude(attempt, std::move(result), task, objective, metrics, solved, "slsqp");
     return attempt;
   });
   if (best) best->report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
