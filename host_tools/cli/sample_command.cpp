@@ -1,6 +1,4 @@
-#include <algorithm>
 #include <iostream>
-#include <iterator>
 #include <memory>
 #include <span>
 #include <string>
@@ -22,16 +20,11 @@ struct SampleOptions {
   std::string output;
 };
 
-// A blob starts with its magic; anything else is read as PLAN.json.
-bool is_blob(std::span<const std::byte> bytes) {
-  return bytes.size() >= sizeof kBlobMagic && std::equal(std::begin(kBlobMagic), std::end(kBlobMagic), bytes.begin());
-}
-
 planner::Result<planner::Samples> sample_file(const SampleOptions& options) {
   const planner::Result<std::vector<std::byte>> file = planner::read_binary_file(options.input);
   if (!file) return file.error();
   const std::span<const std::byte> bytes(*file);
-  if (is_blob(bytes)) {
+  if (looks_like_blob(bytes)) {
     BlobView view;
     if (const Status status = parse_blob(bytes, view); !status.ok()) {
       return planner::Error{invalid_blob_message(options.input, status)};
