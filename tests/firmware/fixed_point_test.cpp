@@ -2,8 +2,11 @@
 // format's resolution, and saturates at the range (fixed_point.hpp states the rules).
 #include "mqrbf/fixed_point.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -78,6 +81,82 @@ TEST(FixedPoint, SquareRootsOverTheRange) {
   check_roots<Q32<28>>(1e-7, 7.0);
   check_roots<Q64<32>>(1e-8, 2e9);
   check_roots<Q64<56>>(1e-15, 120.0);
+}
+
+// sqrt and rsqrt measured in ulp of the format against long double (64 significant
+// bits on x86-64: the exact stored value and a correctly rounded root, for Q64 too):
+// the edges (the smallest and largest raw value, every power of two and its
+// neighbours, so every power of 4 and every normalisation shift), then 200000 raw
+// values of uniformly random bit length. The bound is the final rounding's ½ ulp plus
+// the stated Newton error, 2^−(W−3) relative. sqrt_and_rsqrt must give the same two
+// values exactly.
+template <typename Q>
+void check_roots_in_ulp(double max_sqrt_ulp, double max_rsqrt_ulp) {
+  static_assert(std::numeric_limits<long double>::digits >= 64, "the reference needs 64-bit significands");
+  using S = typename Q::storage_type;
+  std::vector<S> raws = {1, 2, 3, Q::kMaxRaw, Q::kMaxRaw - 1};
+  for (int k = 1; k < Q::kBits - 1; ++k) {
+    const S power = S{1} << k;
+    raws.insert(raws.end(), {power - 1, power, power + 1});
+  }
+  std::mt19937_64 random(11);
+  for (int i = 0; i < 200000; ++i) {
+    const int bits = 1 + static_cast<int>(random() % static_cast<std::uint64_t>(Q::kBits - 1));
+    const auto raw = static_cast<S>(random() & ((std::uint64_t{1} << bits) - 1u));
+    raws.push_back(raw > 0 ? raw : S{1});
+  }
+  const long double scale = std::ldexp(1.0L, Q::kFractionBits);
+  const long double newton = std::ldexp(1.0L, -(Q::kBits - 3));
+  const auto max_raw = static_cast<long double>(Q::kMaxRaw);
+  double worst_sqrt = 0.0;
+  double worst_rsqrt = 0.0;
+  for (const S raw : raws) {
+    const Q x = Q::from_raw(raw);
+    const long double value = static_cast<long double>(raw) / scale;
+    const long double root = std::sqrt(value) * scale;  // in ulp
+    const long double inverse = std::min(scale / std::sqrt(value), max_raw);
+    const auto sqrt_error = static_cast<double>(std::fabs(static_cast<long double>(sqrt(x).raw()) - root));
+    const auto rsqrt_error = static_cast<double>(std::fabs(static_cast<long double>(rsqrt(x).raw()) - inverse));
+    EXPECT_LE(sqrt_error, 0.5 + static_cast<double>(root * newton)) << "sqrt of raw " << raw;
+    EXPECT_LE(rsqrt_error, 0.5 + static_cast<double>(inverse * newton)) << "rsqrt of raw " << raw;
+    worst_sqrt = std::max(worst_sqrt, sqrt_error);
+    worst_rsqrt = std::max(worst_rsqrt, rsqrt_error);
+    const RootPair<Q> both = sqrt_and_rsqrt(x);
+    EXPECT_EQ(both.root, sqrt(x)) << raw;
+    EXPECT_EQ(both.inverse, rsqrt(x)) << raw;
+  }
+  EXPECT_LE(worst_sqrt, max_sqrt_ulp);
+  EXPECT_LE(worst_rsqrt, max_rsqrt_ulp);
+  // Zero and negative arguments, for the pair as for each.
+  for (const Q x : {Q(0), Q(-4), Q::lowest()}) {
+    EXPECT_EQ(sqrt_and_rsqrt(x).root, Q(0));
+    EXPECT_EQ(sqrt_and_rsqrt(x).inverse, Q::max());
+  }
+  // Powers of 4 have exact roots: the iteration must land on them.
+  for (int k = -Q::kFractionBits / 2; 2 * k < Q::kIntegerBits; ++k) {
+    const Q x = Q::from_raw(S{1} << (Q::kFractionBits + 2 * k));
+    EXPECT_EQ(sqrt(x), Q::from_raw(S{1} << (Q::kFractionBits + k))) << "4^" << k;
+    if (Q::kFractionBits - k >= 0 && Q::kFractionBits - k < Q::kBits - 1) {
+      EXPECT_EQ(rsqrt(x), Q::from_raw(S{1} << (Q::kFractionBits - k))) << "4^" << k;
+    }
+  }
+}
+
+// The measured worst cases, rounded up, as bounds (0.5 would be correct rounding): in
+// the evaluator's formats (q10.21, q31.32) below an ulp; the Newton error shows only
+// where the result fills nearly the whole word (q1.30's √x near 1, q2.61). Before the
+// linear seed (a constant one and a Newton step more) they were 0.57/4.0 ulp for q10.21,
+// 1.25/4.5 for q3.28, 3.1/45 for q7.56 and 11.5/45 for q2.61.
+TEST(FixedPoint, SquareRootsInUlpAgainstLongDouble) {
+  check_roots_in_ulp<Q32<21>>(0.6, 0.9);
+  check_roots_in_ulp<Q32<15>>(0.51, 0.51);
+  check_roots_in_ulp<Q32<28>>(1.2, 1.4);
+  check_roots_in_ulp<Q32<30>>(1.7, 1.3);
+  check_roots_in_ulp<Q32<1>>(0.51, 0.51);
+  check_roots_in_ulp<Q64<32>>(0.51, 0.51);
+  check_roots_in_ulp<Q64<40>>(0.51, 0.55);
+  check_roots_in_ulp<Q64<56>>(0.65, 1.5);
+  check_roots_in_ulp<Q64<61>>(1.75, 1.5);
 }
 
 TEST(FixedPoint, ExponentialOfTheGaussianArgument) {

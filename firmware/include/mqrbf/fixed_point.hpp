@@ -3,7 +3,7 @@
 // on int64 (128-bit intermediates, done with 32-bit pieces where the compiler has no
 // 128-bit integer, as on a Cortex-M4), with the square root, reciprocal square root,
 // reciprocal and exponential the kernels need. Pure integer arithmetic: no FPU, no
-// tables beyond 12 words, no heap, no data-dependent loops (every iteration count is a
+// tables beyond 24 words, no heap, no data-dependent loops (every iteration count is a
 // compile-time constant).
 //
 //   Fixed<std::int32_t, F>  (alias Q32<F>): value = raw · 2^−F, I = 31 − F integer bits
@@ -145,25 +145,68 @@ constexpr std::uint64_t divide_round(U128 num, std::uint64_t den, bool& overflow
 #endif
 }
 
-// 2^31 / sqrt((i + 4.5) / 4): the reciprocal square root at the middle of each of the
-// twelve quarter-intervals of [1, 4), the Newton iteration's first guess (≥ 4 bits).
-inline constexpr std::uint32_t kRsqrtSeed[12] = {2024667000u, 1831380208u, 1684624773u, 1568300315u,
-                                                 1473161629u, 1393471397u, 1325455684u, 1266516759u,
-                                                 1214800200u, 1168942037u, 1127913670u, 1090922784u};
+// The Newton iteration's first guess: on each of the twelve quarter-intervals
+// [(i + 4)/4, (i + 5)/4) of [1, 4), the line c0 − c1·(m − (i + 4)/4) closest to 1/√m in
+// relative error (equioscillating: below 2^−8.7). c0 has 31 fraction bits, c1 32.
+// A line rather than a constant (≥ 4 bits) saves a Newton step in every format.
+struct RsqrtSeed {
+  std::uint32_t c0;
+  std::uint32_t c1;
+};
+inline constexpr RsqrtSeed kRsqrtSeed[12] = {
+    {2142477380u, 1809498841u}, {1917777285u, 1336753223u}, {1751461120u, 1039385689u}, {1621988829u, 838057665u},
+    {1517513118u, 694304237u},  {1430911002u, 587437067u},  {1357609705u, 505437124u},  {1294521873u, 440892322u},
+    {1239477968u, 389008446u},  {1190902980u, 346561231u},  {1147622202u, 311310581u},  {1108739291u, 281656709u}};
+
+// (a · b) >> s rounded, for a 32×32 → 64 product whose result fits in 32 bits: one UMULL
+// (with its rounding constant folded in) on a Cortex-M4, where a 64-bit operand
+// would cost three multiplies.
+constexpr std::uint32_t mul_shift32(std::uint32_t a, std::uint32_t b, int s) {
+  return static_cast<std::uint32_t>((static_cast<std::uint64_t>(a) * b + (std::uint64_t{1} << (s - 1))) >> s);
+}
+
+// One Newton step y ← y·(3 − m·y²)/2 for 1/√m: m in [2^(W−2), 2^W) (W−2 fraction
+// bits), y with W−1 fraction bits. From any y > 0 the result is at most 1/√m (up to
+// its rounding): the iterates approach from below and the relative error e becomes
+// about 1.5·e².
+template <int W>
+constexpr std::uint64_t rsqrt_newton_step(std::uint64_t m, std::uint64_t y) {
+  if constexpr (W == 32) {
+    const auto m32 = static_cast<std::uint32_t>(m);
+    const auto y32 = static_cast<std::uint32_t>(y);
+    const std::uint32_t y2 = mul_shift32(y32, y32, 31);  // y², 31 fraction bits
+    const std::uint32_t my2 = mul_shift32(m32, y2, 31);  // m·y², 30 fraction bits
+    constexpr std::uint32_t three = std::uint32_t{3} << 30;
+    const std::uint32_t t = my2 < three ? three - my2 : 0;
+    return mul_shift32(y32, t, 31);  // y·t/2, 31 fraction bits
+  } else {
+    const std::uint64_t y2 = mul_shift<W>(y, y, W - 1);
+    const std::uint64_t my2 = mul_shift<W>(m, y2, W - 1);
+    const std::uint64_t three = std::uint64_t{3} << (W - 2);
+    const std::uint64_t t = my2 < three ? three - my2 : 0;
+    return mul_shift<W>(y, t, W - 1);
+  }
+}
 
 // For m in [2^(W−2), 2^W) (a value in [1, 4) with W−2 fraction bits), returns
-// 1/√m with W−1 fraction bits. Newton's y ← y(3 − m·y²)/2 from the seed: 3 steps give
-// ≥ 32 correct bits, 4 give ≥ 64; the iterates approach from below, so y never exceeds 1.
+// 1/√m with W−1 fraction bits. The linear seed (8.7 bits), then two Newton steps in
+// 32-bit arithmetic (32 bits, less their rounding: 30); for W = 64 two more steps in
+// 64-bit arithmetic from there (the first sees m cut to 32 bits: 2^−58, then 2^−62).
+// Relative error below 2^−(W−3) either way. Against Newton from a constant guess (three
+// and four steps): seven 32×32 multiplies instead of nine on 64-bit operands for
+// W = 32; for W = 64 six 64×64 → 128 products instead of twelve.
 template <int W>
 constexpr std::uint64_t rsqrt_normalized(std::uint64_t m) {
-  constexpr int kSteps = W == 32 ? 3 : 4;
-  std::uint64_t y = std::uint64_t{kRsqrtSeed[(m >> (W - 4)) - 4]} << (W - 32);
-  const std::uint64_t three = std::uint64_t{3} << (W - 2);
-  for (int step = 0; step < kSteps; ++step) {
-    const std::uint64_t y2 = mul_shift<W>(y, y, W - 1);    // y², W−1 fraction bits
-    const std::uint64_t my2 = mul_shift<W>(m, y2, W - 1);  // m·y², W−2 fraction bits
-    const std::uint64_t t = my2 < three ? three - my2 : 0;
-    y = mul_shift<W>(y, t, W - 1);  // y·t/2, W−1 fraction bits
+  const auto m32 = static_cast<std::uint32_t>(m >> (W - 32));  // 30 fraction bits
+  const RsqrtSeed seed = kRsqrtSeed[(m32 >> 28) - 4];
+  const std::uint32_t dm = m32 & ((std::uint32_t{1} << 28) - 1u);  // m − (i + 4)/4, < 2^28
+  std::uint64_t y = seed.c0 - mul_shift32(seed.c1, dm, 31);      // 31 fraction bits
+  y = rsqrt_newton_step<32>(m32, y);
+  y = rsqrt_newton_step<32>(m32, y);
+  if constexpr (W == 64) {
+    y <<= 32;
+    y = rsqrt_newton_step<64>(m, y);
+    y = rsqrt_newton_step<64>(m, y);
   }
   return y;
 }
@@ -234,32 +277,44 @@ class Fixed {
   }
   // The product in a wider integer, + half an ulp, arithmetic shift (ties round up),
   // then a clamp: no branch on the signs, one multiply instruction on the target
-  // (SMULL for int32; for int64 where the compiler has 128-bit integers).
+  // (SMLAL for int32, the rounding constant its accumulator; for int64 where the
+  // compiler has 128-bit integers).
   friend constexpr Fixed operator*(Fixed a, Fixed b) {
     if constexpr (kBits == 32) {
-      const std::int64_t p = (static_cast<std::int64_t>(a.raw_) * b.raw_ + (std::int64_t{1} << (F - 1))) >> F;
-      return from_raw(static_cast<Storage>(p > kMaxRaw ? kMaxRaw : p < -kMaxRaw ? -kMaxRaw : p));
+      // The shifted product fits in 32 bits iff the bits above its sign bit, the top
+      // 33 − F bits of p, all equal that sign bit: one compare of two 32-bit words
+      // instead of a 64-bit clamp at both ends (10 instructions instead of 14 on a
+      // Cortex-M4, where these products are most of the kernel). −2^31 joins the
+      // overflows, so the clamp is to ±max() as before.
+      const std::int64_t p = static_cast<std::int64_t>(a.raw_) * b.raw_ + (std::int64_t{1} << (F - 1));
+      const auto hi = static_cast<std::int32_t>(p >> 32);
+      const auto r = static_cast<std::int32_t>((static_cast<std::uint32_t>(p) >> F) | (static_cast<std::uint32_t>(hi) << (32 - F)));
+      if ((hi >> (F - 1)) != (r >> 31) || r == std::numeric_limits<std::int32_t>::min()) [[unlikely]] {
+        return hi < 0 ? lowest() : max();
+      }
+      return from_raw(r);
     } else {
 #if MQRBF_FIXED_HAS_INT128
       __extension__ typedef __int128 wide;
       const wide p = (static_cast<wide>(a.raw_) * b.raw_ + (wide{1} << (F - 1))) >> F;
       return from_raw(static_cast<Storage>(p > kMaxRaw ? kMaxRaw : p < -kMaxRaw ? -kMaxRaw : p));
 #else
-      // Sign and magnitude with a 64×64 → 128 product from 32-bit pieces; ties round up.
-      const bool negative = (a.raw_ < 0) != (b.raw_ < 0);
-      const fixed_detail::U128 product = fixed_detail::mul_wide(magnitude_of(a.raw_), magnitude_of(b.raw_));
-      bool overflow = false;
-      std::uint64_t magnitude = 0;
-      if (negative) {
-        // −(|p| − ½ ulp) shifted = round half up of −|p|: floor((|p| − 2^(F−1) − 1) / 2^F) + …
-        // simplest exact form: round |p| half down, then negate.
-        const fixed_detail::U128 less{product.hi - (product.lo == 0 ? 1u : 0u), product.lo - 1u};
-        magnitude = product.hi == 0 && product.lo == 0 ? 0 : fixed_detail::shift_right_round(less, F, overflow);
-      } else {
-        magnitude = fixed_detail::shift_right_round(product, F, overflow);
+      // The same from 32-bit pieces: the unsigned 64×64 → 128 product of the two's
+      // complement words, less b·2^64 if a < 0 and a·2^64 if b < 0, is the signed
+      // product; then + half an ulp, the shift, and the Q32 case's fit test on the
+      // top word. No branch on the signs (four UMULLs and the carries on a Cortex-M4).
+      const auto ua = static_cast<std::uint64_t>(a.raw_);
+      const auto ub = static_cast<std::uint64_t>(b.raw_);
+      fixed_detail::U128 p = fixed_detail::mul_wide(ua, ub);
+      p.hi -= (a.raw_ < 0 ? ub : 0u) + (b.raw_ < 0 ? ua : 0u);
+      const std::uint64_t lo = p.lo + (std::uint64_t{1} << (F - 1));
+      p.hi += lo < p.lo ? 1u : 0u;
+      const auto hi = static_cast<std::int64_t>(p.hi);
+      const auto r = static_cast<std::int64_t>((lo >> F) | (p.hi << (64 - F)));
+      if ((hi >> (F - 1)) != (r >> 63) || r == std::numeric_limits<std::int64_t>::min()) [[unlikely]] {
+        return hi < 0 ? lowest() : max();
       }
-      if (overflow) return negative ? lowest() : max();
-      return from_magnitude(negative, magnitude, 0);
+      return from_raw(r);
 #endif
     }
   }
@@ -367,6 +422,19 @@ constexpr Fixed<S, F> sqrt(Fixed<S, F> x) {
   const std::uint64_t y = fixed_detail::rsqrt_normalized<W>(m);
   const std::uint64_t root = fixed_detail::mul_shift<W>(m, y, W - 1);  // √m, W−2 fraction bits
   return T::from_magnitude(false, root, F - (W - 2) + half_e);
+}
+
+// {sqrt(x), rsqrt(x)}, the very same values, from one normalisation and one Newton
+// iteration: the multiquadric kernel needs both, and the iteration is most of the cost.
+template <typename S, int F>
+MQRBF_ALWAYS_INLINE constexpr RootPair<Fixed<S, F>> sqrt_and_rsqrt(Fixed<S, F> x) {
+  using T = Fixed<S, F>;
+  if (x.raw() <= 0) return {T(), T::max()};
+  constexpr int W = T::kBits;
+  const auto [m, half_e] = fixed_detail::normalize(x);
+  const std::uint64_t y = fixed_detail::rsqrt_normalized<W>(m);
+  const std::uint64_t root = fixed_detail::mul_shift<W>(m, y, W - 1);
+  return {T::from_magnitude(false, root, F - (W - 2) + half_e), T::from_magnitude(false, y, F - (W - 1) - half_e)};
 }
 
 // 1/x, correctly rounded (it is 1 / x); x = 0 gives max().

@@ -81,11 +81,12 @@ MQRBF_ALWAYS_INLINE constexpr void kernel_derivatives_of(const KernelShape<Scala
     }
   } else if constexpr (K == KernelType::multiquadric) {
     const Scalar u = r * r + shape.sigma_sq;
-    const Scalar g = rsqrt(u);
-    const Scalar inv_u = g * g;
     // √u itself rather than u·g: one rounding instead of three, and the value term
-    // carries the largest weights×kernel products of the sum.
-    d[0] = sqrt(u);
+    // carries the largest weights×kernel products of the sum. Taken together with g,
+    // where the scalar type shares the work (fixed point: one Newton iteration).
+    const auto [root, g] = sqrt_and_rsqrt(u);
+    const Scalar inv_u = g * g;
+    d[0] = root;
     if (count > 1) d[1] = r * g;
     if (count > 2) d[2] = shape.sigma_sq * g * inv_u;
     if (count > 3) d[3] = Scalar(-3) * r * d[2] * inv_u;

@@ -71,6 +71,19 @@ MQRBF_ALWAYS_INLINE constexpr Lanes<T, N> sqrt(const Lanes<T, N>& x) {
   return r;
 }
 
+// Lane by lane, so that a scalar's own pair (fixed point: one Newton iteration for
+// both) is kept.
+template <typename T, int N>
+MQRBF_ALWAYS_INLINE constexpr RootPair<Lanes<T, N>> sqrt_and_rsqrt(const Lanes<T, N>& x) {
+  RootPair<Lanes<T, N>> r{};
+  for (int i = 0; i < N; ++i) {
+    const RootPair<T> p = sqrt_and_rsqrt(x.v[i]);
+    r.root.v[i] = p.root;
+    r.inverse.v[i] = p.inverse;
+  }
+  return r;
+}
+
 template <typename T, int N>
 MQRBF_ALWAYS_INLINE constexpr Lanes<T, N> exp(const Lanes<T, N>& x) {
   Lanes<T, N> r;
@@ -104,6 +117,9 @@ MQRBF_ALWAYS_INLINE Lanes<double, 4> rsqrt(const Lanes<double, 4>& x) {
   _mm_storeu_pd(r.v + 2, _mm_div_pd(one, _mm_sqrt_pd(_mm_loadu_pd(x.v + 2))));
   return r;
 }
+// The SSE sqrt and rsqrt above, four at a time, rather than lane by lane.
+MQRBF_ALWAYS_INLINE RootPair<Lanes<float, 4>> sqrt_and_rsqrt(const Lanes<float, 4>& x) { return {sqrt(x), rsqrt(x)}; }
+MQRBF_ALWAYS_INLINE RootPair<Lanes<double, 4>> sqrt_and_rsqrt(const Lanes<double, 4>& x) { return {sqrt(x), rsqrt(x)}; }
 #endif
 
 }  // namespace mqrbf

@@ -24,4 +24,17 @@ inline double sqrt(double x) { return std::sqrt(x); }
 inline float exp(float x) { return std::exp(x); }
 inline double exp(double x) { return std::exp(x); }
 
+// √x and 1/√x of one argument. A scalar type whose two share most of their work (fixed
+// point: one Newton iteration gives both) overloads this; for the others it is just
+// sqrt and rsqrt.
+template <typename T>
+struct RootPair {
+  T root;
+  T inverse;
+};
+template <typename T>
+MQRBF_ALWAYS_INLINE constexpr RootPair<T> sqrt_and_rsqrt(const T& x) {
+  return {sqrt(x), rsqrt(x)};
+}
+
 }  // namespace mqrbf
