@@ -357,24 +357,22 @@ void ControlLoop::begin_stop(StopReason reason, std::uint8_t node) {
   summary_.reason = reason;
   summary_.node = node;
   summary_.stop_tick = summary_.ticks;
-  // The ramp starts from the state the drives were last sent (tick ticks − 1).
-  stop_origin_tick_ = summary_.ticks == 0 ? 0 : summary_.ticks - 1;
-  stop_duration_ = 0.0;
+  // Each ramp starts from the state its drive was last sent, at the tick it was sent.
   for (std::size_t i = 0; i < config_.drive_count; ++i) {
+    stop_origin_tick_[i] = last_sent_tick_[i];
     ramps_[i].plan(last_sent_[i], config_.drives[i].limits);
-    if (ramps_[i].duration() > stop_duration_) {
-      stop_duration_ = ramps_[i].duration();
-    }
   }
 }
 
 bool ControlLoop::compute_tick(std::uint32_t tick, JointState* joints) {
   if (summary_.state == LoopState::stopping) {
-    const double t = seconds(static_cast<hal::Nanoseconds>(tick - stop_origin_tick_) * config_.period);
+    bool at_rest = true;
     for (std::size_t i = 0; i < config_.drive_count; ++i) {
+      const double t = seconds(static_cast<hal::Nanoseconds>(tick - stop_origin_tick_[i]) * config_.period);
       joints[i] = ramps_[i].at(t);
+      at_rest = at_rest && t >= ramps_[i].duration();
     }
-    return t >= stop_duration_;
+    return at_rest;
   }
   source_.sample(tick, joints);
   return false;
@@ -383,6 +381,7 @@ bool ControlLoop::compute_tick(std::uint32_t tick, JointState* joints) {
 void ControlLoop::run_ticks() {
   summary_.state = LoopState::running;
   source_.sample(0, last_sent_.data());
+  last_sent_tick_ = {};
   const hal::Nanoseconds start = clock_.now() + config_.period;
   const std::uint32_t last_tick = source_.last_tick();
   for (std::uint32_t tick = 0;; ++tick) {
@@ -443,9 +442,19 @@ void ControlLoop::send_tick(std::uint32_t tick, hal::Nanoseconds deadline, hal::
     hal::CanFrame frames[2];
     for (std::size_t i = 0; i < config_.drive_count; ++i) {
       const std::uint8_t count = encode_setpoint(config_.profile, config_.drives[i].node, setpoints_[i], frames);
-      for (std::uint8_t f = 0; f < count; ++f) {
-        sent = send(frames[f]) && sent;
+      // The first frame carries the position: a drive that got it follows this tick,
+      // even when another drive's frame was refused, and its stop ramp starts here.
+      const bool position_sent = send(frames[0]);
+      bool drive_sent = position_sent;
+      for (std::uint8_t f = 1; f < count; ++f) {
+        drive_sent = send(frames[f]) && drive_sent;
       }
+      if (position_sent) {
+        summary_.drives[i].last_setpoint = setpoints_[i];
+        last_sent_[i] = current_[i];
+        last_sent_tick_[i] = tick;
+      }
+      sent = drive_sent && sent;
     }
   }
   if (sent) {
@@ -454,8 +463,6 @@ void ControlLoop::send_tick(std::uint32_t tick, hal::Nanoseconds deadline, hal::
     slot.counter = counter;
     for (std::size_t i = 0; i < config_.drive_count; ++i) {
       slot.position[i] = setpoints_[i].position;
-      summary_.drives[i].last_setpoint = setpoints_[i];
-      last_sent_[i] = current_[i];
     }
   } else {
     history_[tick % kHistory].counter = 0;

@@ -267,6 +267,10 @@ int run_with(const RunOptions& options, const BlobView& view, control::LoopConfi
   }
   std::string why = to_string(summary.reason);
   if (summary.node != 0) why += " (node " + std::to_string(summary.node) + ")";
+  // "send failed" alone does not say whether the queue was full or the link went away.
+  if (summary.reason == control::StopReason::send_failed) {
+    why += std::string(" (") + hal::to_string(summary.send_status) + ")";
+  }
   if (summary.ticks == 0) {
     return report_error("run did not start: " + why, static_cast<ExitCode>(kExitNotStarted));
   }

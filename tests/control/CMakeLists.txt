@@ -14,7 +14,7 @@ gtest_discover_tests(mqrbf_control_tests DISCOVERY_TIMEOUT 60)
 # The loop and six simulated drives on real SocketCAN (vcan0, in the VM where needed):
 # tests/control/vcan/loop_on_vcan.sh, checked by an independent decoder.
 include(VcanTests)
-foreach(case_name fd cia402 heartbeat-stop bad-crc)
+foreach(case_name fd cia402 heartbeat-stop backpressure bad-crc)
   mqrbf_add_vcan_test(NAME control_loop_${case_name} TIMEOUT 90
     COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/vcan/loop_on_vcan.sh" $<TARGET_FILE:mqrbf> "${PROJECT_SOURCE_DIR}" ${case_name})
 endforeach()

@@ -5,6 +5,8 @@
 
 #include "mqrbf/control_loop.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -343,6 +345,43 @@ TEST(ControlLoop, AFullQueueIsReportedAndStopsWithoutACrash) {
     EXPECT_EQ(node.syncs, summary.ticks - summary.sync_failures);
     EXPECT_LE(node.setpoints, node.syncs);
     EXPECT_GT(node.sync_gaps, 0u);  // the lost SYNCs show in the counter
+  }
+}
+
+TEST(ControlLoop, ATickThatReachedSomeDrivesOnlyStartsTheirRampsFromIt) {
+  // Deaf drives from tick 200: the 128 frames of their queue take ticks 199-216 (7
+  // frames each), then tick 217's SYNC and first setpoint, and refuse node 2 on: the
+  // stop begins with node 1 a tick ahead of the others.
+  Bench bench;
+  bench.before_drives = [&](Nanoseconds) { bench.drives_deaf = bench.ticks.size() >= 200 && bench.ticks.size() < 260; };
+  const RunSummary summary = bench.run();
+  ASSERT_EQ(summary.reason, StopReason::send_failed);
+  const std::uint32_t partial = 217;
+  ASSERT_EQ(summary.stop_tick, partial);
+  std::uint32_t ramp = 0;
+  while (ramp < bench.ticks.size() && bench.ticks[ramp].state != LoopState::stopping) ++ramp;
+  ASSERT_EQ(ramp, partial + 1);
+  // What each drive was last sent before the ramp; no SYNC was lost before it, so a
+  // drive's SYNC number is the loop's tick.
+  std::array<std::uint32_t, 6> last{};
+  for (const sim::DecodedSetpoint& d : bench.decoded) {
+    if (d.sync < ramp) last[d.node - 1u] = std::max(last[d.node - 1u], d.sync);
+  }
+  EXPECT_EQ(last[0], partial);
+  for (std::size_t i = 1; i < 6; ++i) EXPECT_EQ(last[i], partial - 1) << "node " << i + 1;
+  // From there, for each drive, no change beyond the limits over the ticks in between.
+  for (std::size_t i = 0; i < 6; ++i) {
+    const JointLimits& limits = bench.config.drives[i].limits;
+    const JointState& before = bench.sent_states[last[i]][i];
+    const JointState& first = bench.sent_states[ramp][i];
+    const double dt = 1e-3 * (ramp - last[i]);
+    EXPECT_LE(std::fabs(first.a - before.a), limits.jerk * dt * (1 + 1e-6)) << "joint " << i;
+    EXPECT_LE(std::fabs(first.v - before.v), limits.acceleration * dt * (1 + 1e-6)) << "joint " << i;
+  }
+  EXPECT_EQ(summary.state, LoopState::fault);
+  for (const JointState& s : bench.sent_states.back()) {
+    EXPECT_EQ(s.v, 0.0);
+    EXPECT_EQ(s.a, 0.0);
   }
 }
 

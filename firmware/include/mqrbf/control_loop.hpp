@@ -223,12 +223,14 @@ class ControlLoop {
   RunSummary summary_{};
   std::array<DriveStatus, kMaxJoints> drives_{};
   std::array<JointState, kMaxJoints> last_sent_{};  // plan units, the stop ramp's start
+  std::array<std::uint32_t, kMaxJoints> last_sent_tick_{};  // the tick of each last_sent_
   std::array<JointState, kMaxJoints> current_{};
   std::array<DriveSetpoint, kMaxJoints> setpoints_{};
   std::array<StopRamp, kMaxJoints> ramps_{};
   std::array<SentTick, kHistory> history_{};
-  std::uint32_t stop_origin_tick_ = 0;  // the tick of the state the ramps start from
-  double stop_duration_ = 0.0;
+  // Per joint, the tick of the state its ramp starts from: after a tick that went out
+  // to some drives only, those drives are a tick ahead of the others.
+  std::array<std::uint32_t, kMaxJoints> stop_origin_tick_{};
   std::uint32_t held_ticks_ = 0;
   std::uint32_t bus_off_baseline_ = 0;
   bool drives_started_ = false;

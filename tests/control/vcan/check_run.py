@@ -66,6 +66,10 @@ def read_run_summary(path):
     summary["state"] = m.group(1) if m else None
     m = re.search(r"^bus load: ([0-9.]+) %", text, re.M)
     summary["load"] = float(m.group(1)) if m else None
+    m = re.search(r"SYNC failures (\d+), send failures (\d+), back-offs (\d+), queue full (\d+)", text)
+    if m:
+        summary["sync_failures"], summary["send_failures"], summary["backoffs"], summary["queue_full"] = (
+            int(g) for g in m.groups())
     return summary
 
 
@@ -112,12 +116,22 @@ def parse_candump(path):
     return frames
 
 
-def check_capture(frames, profile, joints, sim_rows, ticks, log_first=5):
-    """IDs, lengths and payloads as docs/can-protocol.md lays them out."""
+def check_capture(frames, profile, joints, sim_rows, ticks, sync_failures=0, log_first=5):
+    """IDs, lengths and payloads as docs/can-protocol.md lays them out.
+
+    Tick k's SYNC carries k % 240 + 1; a SYNC the bus refused leaves a gap in the
+    counters, and the gaps must add up to the SYNC failures the run reports. Returns
+    the SYNCs seen, the setpoint frames decoded and {(node, tick): setpoint} by the
+    controller's tick (a gap of 240 SYNCs or more would be misread; the caller
+    compares the setpoints with the run's log, which would show it).
+    """
     nodes = range(1, joints + 1)
     allowed = {0x000, 0x080} | {base + n for n in nodes for base in (0x180, 0x200, 0x300, 0x580, 0x600, 0x700)}
-    decoded = {}  # (node, tick) -> [position, velocity, acceleration, jerk]
+    decoded = {}  # (node, SYNC seen) -> [position, velocity, acceleration, jerk]
+    by_tick = {}  # (node, controller tick) -> the same
     tick = -1
+    loop_tick = -1
+    skipped = 0
     syncs = 0
     nmt = []
     for ident, fd, flags, p in frames:
@@ -125,8 +139,14 @@ def check_capture(frames, profile, joints, sim_rows, ticks, log_first=5):
             fail(f"unexpected identifier 0x{ident:03X}")
             continue
         if ident == 0x080:
-            if fd or len(p) != 1 or p[0] != (syncs % 240) + 1:
-                fail(f"SYNC {syncs}: {p.hex()} (expected counter {(syncs % 240) + 1})")
+            if fd or len(p) != 1 or not 1 <= p[0] <= 240:
+                fail(f"SYNC {syncs}: {p.hex()}")
+            else:
+                gap = (p[0] - 1 - (loop_tick + 1)) % 240
+                if gap and skipped + gap > sync_failures:
+                    fail(f"SYNC {syncs}: counter {p[0]}, expected {(loop_tick + 1) % 240 + 1}")
+                skipped += gap
+                loop_tick += 1 + gap
             tick = syncs
             syncs += 1
         elif ident == 0x000:
@@ -140,11 +160,13 @@ def check_capture(frames, profile, joints, sim_rows, ticks, log_first=5):
                     fail(f"FD setpoint 0x{ident:03X}: fd={fd} flags={flags} len={len(p)}")
                     continue
                 decoded[(node, tick)] = list(FD_SETPOINT.unpack(p))
+                by_tick[(node, loop_tick)] = decoded[(node, tick)]
             else:
                 if fd or len(p) != 8:
                     fail(f"RPDO1 0x{ident:03X}: fd={fd} len={len(p)}")
                     continue
                 decoded[(node, tick)] = list(struct.unpack("<2i", p)) + [None, None]
+                by_tick[(node, loop_tick)] = decoded[(node, tick)]
         elif 0x301 <= ident <= 0x37F:
             if profile != "cia402-ff" or fd or len(p) != 8:
                 fail(f"RPDO2 0x{ident:03X} in profile {profile}")
@@ -164,8 +186,9 @@ def check_capture(frames, profile, joints, sim_rows, ticks, log_first=5):
         elif 0x581 <= ident <= 0x5FF:
             if p != bytes([0x60, 0x00, 0x18, 0x02, 0, 0, 0, 0]):
                 fail(f"SDO response 0x{ident:03X}: {p.hex()}")
-    if syncs != ticks:
-        fail(f"capture has {syncs} SYNCs, the loop ran {ticks} ticks")
+    if syncs != ticks - sync_failures or skipped != sync_failures:
+        fail(f"capture has {syncs} SYNCs ({skipped} missing), the loop ran {ticks} ticks with "
+             f"{sync_failures} SYNC failures")
     starts = [n for c, n, s in nmt if c == 0x01 and s == 0]
     stops = [n for c, n, s in nmt if c == 0x02 and s == syncs]
     if sorted(starts) != list(nodes) or sorted(stops) != list(nodes):
@@ -182,11 +205,16 @@ def check_capture(frames, profile, joints, sim_rows, ticks, log_first=5):
                 fail(f"node {key[0]} tick {key[1]}: on the wire {wire}, drive decoded {got}")
     if mismatches:
         fail(f"{mismatches} setpoints differ between the capture and the drives")
-    return syncs, len(decoded)
+    return syncs, len(decoded), by_tick
 
 
 def check_stop(run_rows, limits, scale, period_s, joints):
-    """Every setpoint sent from the stop on is within the joint's limits and continuous."""
+    """Every setpoint sent from the stop on is within the joint's limits and continuous.
+
+    The ramp continues from the tick before it unless that tick did not go out in full
+    (sent 0): then each drive's ramp starts from what that drive got, which only the
+    capture shows (check_wire).
+    """
     stop = next((i for i, r in enumerate(run_rows) if r["state"] == "stopping"), None)
     if stop is None:
         fail("no tick was sent in state stopping")
@@ -198,6 +226,8 @@ def check_stop(run_rows, limits, scale, period_s, joints):
             vmax, amax, jmax = (limits[k][j - 1] * scale for k in ("velocity", "acceleration", "jerk"))
             if abs(v) > vmax + 1 or abs(a) > amax + 1 or abs(jk) > jmax + 1:
                 fail(f"tick {now['tick']} joint {j}: v {v} a {a} j {jk} counts beyond the limits")
+            if i == stop and before["sent"] != "1":
+                continue
             dv = abs(v - int(before[f"velocity{j}"]))
             da = abs(a - int(before[f"acceleration{j}"]))
             if dv > amax * period_s + 2 or da > jmax * period_s + 2:
@@ -207,6 +237,48 @@ def check_stop(run_rows, limits, scale, period_s, joints):
         if int(last[f"velocity{j}"]) != 0 or int(last[f"acceleration{j}"]) != 0:
             fail(f"joint {j} not at rest at the end of the stop")
     return int(run_rows[stop]["tick"])
+
+
+def check_wire(by_tick, run_rows, limits, scale, period_s, joints, stop):
+    """What reached the drives (fd profile), against the limits, whatever the bus dropped.
+
+    Every setpoint on the wire is one the loop computed for that tick (run.csv) and is
+    within |v| ≤ V, |a| ≤ A, |j| ≤ J (+1 count of rounding). Between two setpoints a
+    drive received, however many ticks apart, position, velocity and acceleration
+    change no more than the limits allow over that time: a dropped tick never makes
+    a step. The last setpoint each drive received is at rest.
+    """
+    logged = {int(r["tick"]): r for r in run_rows}
+    peaks = [[0.0, 0.0, 0.0] for _ in range(joints)]
+    gap = (0, 0, 0, 0)  # the longest run of ticks a drive did not receive: ticks, node, from, position step
+    for j in range(1, joints + 1):
+        vmax, amax, jmax = (limits[k][j - 1] * scale for k in ("velocity", "acceleration", "jerk"))
+        ticks = sorted(t for n, t in by_tick if n == j)
+        if not ticks:
+            fail(f"node {j}: no setpoint on the wire")
+            continue
+        before = None
+        for t in ticks:
+            q, v, a, jk = by_tick[(j, t)]
+            row = logged.get(t)
+            if row is None or [int(row[f"{x}{j}"]) for x in ("position", "velocity", "acceleration", "jerk")] != [
+                    q, v, a, jk]:
+                fail(f"node {j} tick {t}: on the wire {[q, v, a, jk]}, not what the loop computed for that tick")
+            if abs(v) > vmax + 1 or abs(a) > amax + 1 or abs(jk) > jmax + 1:
+                fail(f"node {j} tick {t}: v {v} a {a} j {jk} counts beyond the limits")
+            if stop is not None and t >= stop:
+                peaks[j - 1] = [max(p, abs(x) / scale) for p, x in zip(peaks[j - 1], (v, a, jk))]
+            if before is not None:
+                dt = (t - before[0]) * period_s
+                dq, dv, da = abs(q - before[1]), abs(v - before[2]), abs(a - before[3])
+                if dq > vmax * dt + 2 or dv > amax * dt + 2 or da > jmax * dt + 2:
+                    fail(f"node {j} ticks {before[0]}-{t}: dq {dq} dv {dv} da {da} counts in {dt:g} s")
+                if t - before[0] > gap[0]:
+                    gap = (t - before[0], j, before[0], dq)
+            before = (t, q, v, a)
+        if by_tick[(j, ticks[-1])][1:] != [0, 0, 0]:
+            fail(f"node {j}: the last setpoint it received, tick {ticks[-1]}, is not at rest")
+    return peaks, gap
 
 
 def main():
@@ -247,8 +319,18 @@ def main():
         stop = check_stop(run_rows, limits, args.scale, args.period_ms / 1000, args.joints)
         print(f"check: controlled stop from tick {stop}, {len(run_rows) - (stop or 0)} ramp ticks within the limits")
     if args.candump:
-        syncs, setpoints = check_capture(parse_candump(args.candump), args.profile, args.joints, sim_rows, ticks)
+        syncs, setpoints, by_tick = check_capture(parse_candump(args.candump), args.profile, args.joints, sim_rows,
+                                                  ticks, summary.get("sync_failures", 0))
         print(f"check: candump: {syncs} SYNCs, {setpoints} setpoint frames decoded independently")
+        if args.expect == "stop" and args.profile == "fd":
+            peaks, gap = check_wire(by_tick, run_rows, limits, args.scale, args.period_ms / 1000, args.joints, stop)
+            ramp = len({t for _, t in by_tick if stop is not None and t >= stop})
+            print(f"check: wire: {ramp} ramp ticks reached the drives; peak |v|, |a|, |j| from the stop on "
+                  "(limit), plan units: " + ", ".join(
+                      f"q{j + 1} {p[0]:.2f} ({limits['velocity'][j]:g}) {p[1]:.2f} ({limits['acceleration'][j]:g}) "
+                      f"{p[2]:.2f} ({limits['jerk'][j]:g})" for j, p in enumerate(peaks)))
+            print(f"check: wire: longest gap {gap[0]} ticks (node {gap[1]}, from tick {gap[2]}): a position step of "
+                  f"{gap[3] / args.scale:.3f} plan units between two setpoints it received")
     print(f"check: {len(sim_rows)} decoded setpoints, {len(failures)} failures")
     return 1 if failures else 0
 

@@ -8,6 +8,7 @@
 #   CASE: fd (1 kHz, CAN FD, capture checked), cia402 (classic RPDO1 at 2 ms, a
 #         fixed-point q10.21 blob),
 #         heartbeat-stop (node 3 stops its heartbeat: controlled stop, exit 3),
+#         backpressure (vcan0's transmit queue overflows: controlled stop, exit 3),
 #         bad-crc (a corrupted blob: exit 2, nothing on the bus)
 set -euo pipefail
 
@@ -21,6 +22,7 @@ python=/usr/bin/python3
 [ -x "$python" ] || python=$(command -v python3)
 work=$(mktemp -d "${TMPDIR:-/tmp}/mqrbf-loop.XXXXXX")
 pids=()
+shaped=0  # set while the backpressure case may have a qdisc on vcan0
 # Room for the burst of ticks a late controller sends (it never skips one; under
 # emulation the loop can stall for a few hundred ms): in the receivers' socket buffers,
 # and in the kernel's backlog, where vcan's echo of a frame waits for the receive
@@ -34,6 +36,8 @@ raise_sysctl() {  # file, minimum
 }
 cleanup() {
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
+  # The cases share vcan0: never leave it shaped for the next one.
+  [ "$shaped" -eq 0 ] || tc qdisc del dev vcan0 root 2>/dev/null || true
   for entry in "${restore[@]}"; do echo "${entry% *}" > "${entry#* }"; done
   rm -rf "$work"
 }
@@ -130,6 +134,44 @@ case $case_name in
     cat "$work/run.err"
     [ "$run_status" -eq 3 ] || { cat "$work/run.out"; echo "expected exit 3 (stopped), got $run_status" >&2; exit 1; }
     grep -q "run stopped: heartbeat lost (node 3)" "$work/run.err"
+    "$python" "$here/check_run.py" --task "$task" --sim "$work/sim.csv" --run-summary "$work/run.out" \
+      --run-log "$work/run.csv" --candump "$work/candump.log" --expect stop ;;
+  backpressure)
+    # Real transmit back-pressure: a second into the trajectory a token bucket (as in the
+    # HAL's ShapedVcan test) takes over vcan0's queue and its 1 KB limit overflows:
+    # write() answers ENOBUFS, as a CAN controller's full queue does. At 10 kbit/s a
+    # 72-byte frame needs 58 ms to drain, far beyond the HAL's 910 us back-off: a bus
+    # that has stopped taking frames (no ACK, a babbling node), so a send is refused
+    # and the loop stops. The bucket shapes drive-sim too, so it is lifted after 200 ms:
+    # far within the heartbeat timeout (no other cause can win), within the ramp (the
+    # NMT stop at its end gets out), and fewer ticks than the SYNC counter's 240, so a
+    # drive can tell how long it heard nothing. No tiny SO_SNDBUF: vcan hands each frame
+    # on at once, so a send buffer only fills behind a slow queue, which pushes back.
+    # (At 1 Mbit/s, a slow bus rather than a blocked one, the back-off rides it out and
+    # the run finishes.)
+    start_bus
+    shaped=1
+    (
+      # A second of trajectory, whatever the guest's speed: 1000 SYNCs in the capture.
+      for _ in $(seq 600); do [ "$(grep -c " 080#" "$work/candump.log")" -lt 1000 ] || break; sleep 0.05; done
+      tc qdisc add dev vcan0 root tbf rate 10kbit burst 256 limit 1024
+      sleep 0.2
+      tc -s qdisc show dev vcan0 > "$work/qdisc.txt"
+      tc qdisc del dev vcan0 root
+    ) &
+    shaper=$!
+    pids+=("$shaper")
+    "$mqrbf" run "$work/puma.mqt" --iface vcan0 --profile fd --log "$work/run.csv" "${timeout_flags[@]}" > "$work/run.out" \
+      2> "$work/run.err" || run_status=$?
+    wait "$shaper" || { echo "shaping vcan0 failed" >&2; exit 1; }
+    shaped=0
+    finish_bus
+    cat "$work/run.err"
+    echo "qdisc: $(grep -o "Sent [0-9]* bytes [0-9]* pkt (dropped [0-9]*" "$work/qdisc.txt")"
+    grep -q "dropped [1-9]" "$work/qdisc.txt" || { echo "the qdisc never refused a frame: no back-pressure" >&2; exit 1; }
+    [ "$run_status" -eq 3 ] || { cat "$work/run.out"; echo "expected exit 3 (stopped), got $run_status" >&2; exit 1; }
+    [ "$(wc -l < "$work/run.err")" -eq 1 ] || { echo "expected one line on stderr" >&2; exit 1; }
+    grep -q "run stopped: send failed (transmit queue full); controlled stop from tick" "$work/run.err"
     "$python" "$here/check_run.py" --task "$task" --sim "$work/sim.csv" --run-summary "$work/run.out" \
       --run-log "$work/run.csv" --candump "$work/candump.log" --expect stop ;;
   bad-crc)
