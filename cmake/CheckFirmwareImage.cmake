@@ -1,7 +1,11 @@
 # Fails if a linked image contains anything the firmware rules forbid (heap,
 # operator new/delete, C++ exception machinery), then prints its section sizes.
 #
-#   cmake -DIMAGE=app.elf -DNM=arm-none-eabi-nm [-DSIZE=arm-none-eabi-size] -P CheckFirmwareImage.cmake
+#   cmake -DIMAGE=app.elf -DNM=arm-none-eabi-nm [-DSIZE=arm-none-eabi-size] [-DFORBIDDEN=regex]
+#         -P CheckFirmwareImage.cmake
+#
+# FORBIDDEN: one more pattern (on mangled names), for an image configured without some
+# code (firmware/examples: the mq/float image must carry no other kernel or format).
 #
 # Both defined and undefined symbols count: a static image defines what it links, a
 # dynamically linked one (the negative test runs this on a host program) refers to it.
@@ -27,6 +31,9 @@ set(forbidden_patterns
   "^__gxx_personality"
   "^_Unwind_"
   "^__aeabi_unwind_cpp_pr")
+if(DEFINED FORBIDDEN AND NOT FORBIDDEN STREQUAL "")
+  list(APPEND forbidden_patterns "${FORBIDDEN}")
+endif()
 
 string(REPLACE "\n" ";" lines "${symbols}")
 set(found "")

@@ -16,19 +16,35 @@ target_link_libraries(mqrbf_firmware_header_check PRIVATE mqrbf::firmware)
 mqrbf_set_warnings(mqrbf_firmware_header_check)
 
 # The example image: startup, semihosting console, and the evaluation loop over the
-# trajectory blobs flashed next to it (main.cpp, cmake/RunOnQemu.cmake).
-set(linker_script "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld")
-add_executable(mqrbf_m4f_example main.cpp console.cpp semihosting.cpp startup.cpp)
-set_target_properties(mqrbf_m4f_example PROPERTIES SUFFIX ".elf" LINK_DEPENDS "${linker_script}")
-target_link_libraries(mqrbf_m4f_example PRIVATE mqrbf::firmware)
-# Our own Reset_Handler replaces newlib's crt0 (startup.cpp says why).
-target_link_options(mqrbf_m4f_example PRIVATE -nostartfiles "-T${linker_script}"
-                    "-Wl,-Map=$<TARGET_FILE_DIR:mqrbf_m4f_example>/mqrbf_m4f_example.map")
-mqrbf_set_warnings(mqrbf_m4f_example)
-
+# trajectory blobs flashed next to it (main.cpp, cmake/RunOnQemu.cmake), built against
+# one configuration of the firmware library (config.hpp): it evaluates what that
+# configuration compiles in.
+#   mqrbf_add_example_image(<name> FIRMWARE <library> [FORBIDDEN <regex>])
 # The build fails if the image links the heap, operator new/delete or exception
-# support, and prints its .text/.data/.bss sizes.
-add_custom_command(TARGET mqrbf_m4f_example POST_BUILD
-  COMMAND "${CMAKE_COMMAND}" -DIMAGE=$<TARGET_FILE:mqrbf_m4f_example> -DNM=${MQRBF_TARGET_NM}
-          -DSIZE=${MQRBF_TARGET_SIZE} -P "${PROJECT_SOURCE_DIR}/cmake/CheckFirmwareImage.cmake"
-  VERBATIM)
+# support, or a symbol matching FORBIDDEN, and prints its .text/.data/.bss sizes.
+set(linker_script "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld")
+function(mqrbf_add_example_image name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "FIRMWARE;FORBIDDEN" "")
+  add_executable(${name} main.cpp console.cpp semihosting.cpp startup.cpp)
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS "${linker_script}")
+  target_link_libraries(${name} PRIVATE ${arg_FIRMWARE})
+  # Our own Reset_Handler replaces newlib's crt0 (startup.cpp says why).
+  target_link_options(${name} PRIVATE -nostartfiles "-T${linker_script}"
+                      "-Wl,-Map=$<TARGET_FILE_DIR:${name}>/${name}.map")
+  mqrbf_set_warnings(${name})
+  add_custom_command(TARGET ${name} POST_BUILD
+    COMMAND "${CMAKE_COMMAND}" -DIMAGE=$<TARGET_FILE:${name}> -DNM=${MQRBF_TARGET_NM}
+            -DSIZE=${MQRBF_TARGET_SIZE} "-DFORBIDDEN=${arg_FORBIDDEN}"
+            -P "${PROJECT_SOURCE_DIR}/cmake/CheckFirmwareImage.cmake"
+    VERBATIM)
+endfunction()
+
+# Every kernel in the three formats a Cortex-M4F controller might choose (or what
+# MQRBF_KERNELS / MQRBF_SCALAR_FORMATS leave of them).
+mqrbf_add_example_image(mqrbf_m4f_example FIRMWARE mqrbf::firmware)
+
+# A product's image: the multiquadric in float and nothing else. The symbol check
+# proves it: no fixed-point code and no evaluation loop of another kernel.
+mqrbf_add_firmware_library(mqrbf_firmware_mq_float KERNELS mq FORMATS f32)
+mqrbf_add_example_image(mqrbf_m4f_example_mq_float FIRMWARE mqrbf_firmware_mq_float
+                        FORBIDDEN "5FixedI|KernelTypeE[123]E")

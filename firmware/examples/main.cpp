@@ -16,6 +16,8 @@
 //   done
 // or, for a blob the parser or the evaluator rejects, and then exit status 1:
 //   error slot <i>: <status code> (<description>)
+// (kernel_not_compiled_in / format_not_compiled_in for a valid blob of a kernel or
+// format the image was built without: CMakeLists.txt builds one with mq in float only).
 
 #include <cstddef>
 #include <cstdint>
@@ -110,18 +112,27 @@ mqrbf::Status run(const char* name, const mqrbf::BlobView& view) {
   return mqrbf::Status::Ok();
 }
 
-// The number formats this image evaluates (each one is code in flash), by what the
-// blob's header says it stores.
+// The number formats this image evaluates (each one is code in flash: those the
+// firmware's configuration compiles in, config.hpp), by what the blob's header says it
+// stores.
 mqrbf::Status run_in_blob_format(const mqrbf::BlobView& view) {
+  using mqrbf::ScalarFormat;
+  using mqrbf::scalar_format_compiled_in;
   switch (view.scalar) {
-    case mqrbf::ScalarFormat::f32: return run<float>("float", view);
-    case mqrbf::ScalarFormat::q32:
-      if (view.fraction_bits == 21) return run<mqrbf::Q32<21>>("q10.21", view);
+    case ScalarFormat::f32:
+      if constexpr (scalar_format_compiled_in(ScalarFormat::f32)) return run<float>("float", view);
       break;
-    case mqrbf::ScalarFormat::q64:
-      if (view.fraction_bits == 32) return run<mqrbf::Q64<32>>("q31.32", view);
+    case ScalarFormat::q32:
+      if constexpr (scalar_format_compiled_in(ScalarFormat::q32)) {
+        if (view.fraction_bits == 21) return run<mqrbf::Q32<21>>("q10.21", view);
+      }
       break;
-    case mqrbf::ScalarFormat::f64: break;  // software double on this FPU: not the controller's choice
+    case ScalarFormat::q64:
+      if constexpr (scalar_format_compiled_in(ScalarFormat::q64)) {
+        if (view.fraction_bits == 32) return run<mqrbf::Q64<32>>("q31.32", view);
+      }
+      break;
+    case ScalarFormat::f64: break;  // software double on this FPU: not the controller's choice
   }
   return mqrbf::StatusCode::unsupported;
 }

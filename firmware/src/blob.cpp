@@ -168,6 +168,9 @@ Status parse_blob(std::span<const std::byte> bytes, BlobView& out) {
   v.size = bytes.size();
   v.crc = stored_crc;
   if (Status s = check_header_fields(d, v); !s.ok()) return s;
+  // A valid blob, but not one this build can evaluate: say so rather than bad_header.
+  if (!kernel_compiled_in(v.kernel)) return StatusCode::kernel_not_compiled_in;
+  if (!scalar_format_compiled_in(v.scalar)) return StatusCode::format_not_compiled_in;
   if (v.joint_count > kMaxJoints || v.knot_count > kMaxKnots || v.row_count > kMaxTermsPerJoint) {
     return StatusCode::over_capacity;
   }

@@ -2,6 +2,7 @@
 # and verify that stand on them.
 add_executable(mqrbf_firmware_tests
   blob_test.cpp
+  config_test.cpp
   evaluator_test.cpp
   fixed_point_test.cpp)
 target_link_libraries(mqrbf_firmware_tests PRIVATE mqrbf::export GTest::gtest_main)
@@ -9,6 +10,16 @@ target_include_directories(mqrbf_firmware_tests PRIVATE ${PROJECT_SOURCE_DIR}/te
 target_compile_definitions(mqrbf_firmware_tests PRIVATE MQRBF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 mqrbf_set_warnings(mqrbf_firmware_tests)
 gtest_discover_tests(mqrbf_firmware_tests DISCOVERY_TIMEOUT 60)
+
+# The firmware built without the Gaussian and the fixed-point formats (config.hpp):
+# their blobs are refused by name. Its own library, so that nothing here links the
+# full configuration's.
+mqrbf_add_firmware_library(mqrbf_firmware_config_test KERNELS mq imq iq FORMATS f64 f32)
+add_executable(mqrbf_firmware_config_tests config_test.cpp)
+target_link_libraries(mqrbf_firmware_config_tests PRIVATE mqrbf_firmware_config_test GTest::gtest_main)
+target_compile_definitions(mqrbf_firmware_config_tests PRIVATE MQRBF_TEST_RESTRICTED_CONFIG)
+mqrbf_set_warnings(mqrbf_firmware_config_tests)
+gtest_discover_tests(mqrbf_firmware_config_tests TEST_PREFIX restricted. DISCOVERY_TIMEOUT 60)
 
 # export / inspect / verify as a user runs them.
 add_executable(mqrbf_blob_cli_tests blob_cli_test.cpp)

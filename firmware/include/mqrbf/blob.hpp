@@ -20,6 +20,7 @@
 #include <cstring>
 #include <span>
 
+#include "mqrbf/config.hpp"
 #include "mqrbf/kernel.hpp"
 #include "mqrbf/status.hpp"
 
@@ -44,6 +45,11 @@ enum class ScalarFormat : std::uint8_t {
   q32 = 3,  // two's complement int32, value = raw · 2^−fraction_bits
   q64 = 4,  // two's complement int64, value = raw · 2^−fraction_bits
 };
+
+// Whether this build reads blobs in this format (config.hpp; all of them by default).
+constexpr bool scalar_format_compiled_in(ScalarFormat format) {
+  return static_cast<unsigned>(format) < 5 && ((config::kScalarFormats >> static_cast<unsigned>(format)) & 1u) != 0;
+}
 
 constexpr std::size_t scalar_size(ScalarFormat format) {
   return (format == ScalarFormat::f32 || format == ScalarFormat::q32) ? 4 : 8;
@@ -158,10 +164,12 @@ struct BlobView {
 // this order: size ≥ header (truncated), magic (bad_magic), version
 // (unsupported_version), stated size against the span (truncated / size_mismatch),
 // alignment of the first byte (misaligned), CRC-32 (crc_mismatch), header fields
-// (bad_header), counts against the capacities above (over_capacity), the stated size
-// against the counts (size_mismatch), then every number: finite (not_finite), σ > 0
-// (bad_sigma), limits > 0 (bad_limit), knots 0 = x_1 < … < x_m and T = x_m
-// (bad_knots), orders ≤ kMaxBasisOrder (bad_order), padding lanes zero (bad_header).
+// (bad_header), the kernel and the number format against what this build compiles in
+// (kernel_not_compiled_in, format_not_compiled_in: config.hpp), counts against the
+// capacities above (over_capacity), the stated size against the counts (size_mismatch),
+// then every number: finite (not_finite), σ > 0 (bad_sigma), limits > 0 (bad_limit),
+// knots 0 = x_1 < … < x_m and T = x_m (bad_knots), orders ≤ kMaxBasisOrder (bad_order),
+// padding lanes zero (bad_header).
 Status parse_blob(std::span<const std::byte> bytes, BlobView& out);
 Result<BlobView> parse_blob(std::span<const std::byte> bytes);
 

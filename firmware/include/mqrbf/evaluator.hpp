@@ -7,9 +7,13 @@
 //   e.sample(tick, out);                              // t = tick × period, exact in integers
 //   out.q[j], out.v[j], out.a[j], out.j[j]            // q, q', q'', q''' of joint j
 //
-// - init() checks that the blob's stored number format is Scalar's (scalar_mismatch
-//   otherwise: a float target runs a float blob, verified as such by the host) and that
-//   the period is positive; it precomputes σ² and 1/σ² per joint and the end states.
+// - init() checks that the blob's kernel is compiled into this build
+//   (kernel_not_compiled_in otherwise: config.hpp), that its stored number format is
+//   Scalar's (scalar_mismatch otherwise: a float target runs a float blob, verified as
+//   such by the host) and that the period is positive; it precomputes σ² and 1/σ² per
+//   joint and the end states.
+// - Only the kernels compiled in are instantiated (one evaluation loop each), and
+//   Evaluator<Scalar> of a number format left out of the build does not compile.
 // - sample() reads the blob's numbers in place (no copy, no allocation, no exception),
 //   in a loop over the basis rows and the groups of four joints only: its run time does
 //   not depend on t or on the data. Time is tick × period in integer nanoseconds, so
@@ -99,12 +103,19 @@ class Evaluator {
   static constexpr int kLanes = static_cast<int>(kBlobLaneGroup);
   static constexpr std::size_t kMaxGroups = (kMaxJoints + kBlobLaneGroup - 1) / kBlobLaneGroup;
   using Lane = Lanes<Scalar, kLanes>;
+  static_assert(scalar_format_compiled_in(ScalarTraits<Scalar>::format),
+                "this number format is not compiled into this build (MQRBF_CONFIG_SCALAR_FORMATS, config.hpp)");
 
   Status init(const BlobView& blob, std::int64_t period_ns) {
     ready_ = false;
     if (blob.data == nullptr || blob.joint_count == 0 || blob.joint_count > kMaxJoints ||
         blob.lane_stride > kMaxJoints || blob.row_count > kMaxTermsPerJoint) {
       return StatusCode::invalid_argument;  // not a view parse_blob filled
+    }
+    // parse_blob refuses such a blob already; a view filled otherwise must not reach
+    // evaluate(), which has no code for the kernel.
+    if (!kernel_compiled_in(blob.kernel)) {
+      return StatusCode::kernel_not_compiled_in;
     }
     if (blob.scalar != ScalarTraits<Scalar>::format ||
         blob.fraction_bits != ScalarTraits<Scalar>::fraction_bits) {
@@ -169,10 +180,21 @@ class Evaluator {
 
   void evaluate(Scalar t, Setpoints<Scalar>& out) const {
     switch (view_.kernel) {
-      case KernelType::multiquadric: evaluate_with<KernelType::multiquadric>(t, out); return;
-      case KernelType::gaussian: evaluate_with<KernelType::gaussian>(t, out); return;
-      case KernelType::inverse_multiquadric: evaluate_with<KernelType::inverse_multiquadric>(t, out); return;
-      case KernelType::inverse_quadric: evaluate_with<KernelType::inverse_quadric>(t, out); return;
+      case KernelType::multiquadric: evaluate_if_compiled_in<KernelType::multiquadric>(t, out); return;
+      case KernelType::gaussian: evaluate_if_compiled_in<KernelType::gaussian>(t, out); return;
+      case KernelType::inverse_multiquadric: evaluate_if_compiled_in<KernelType::inverse_multiquadric>(t, out); return;
+      case KernelType::inverse_quadric: evaluate_if_compiled_in<KernelType::inverse_quadric>(t, out); return;
+    }
+  }
+
+  // A kernel left out of the build costs no code; init() keeps its blobs from here,
+  // and zeros are written should one arrive anyway, never another kernel's values.
+  template <KernelType K>
+  MQRBF_ALWAYS_INLINE void evaluate_if_compiled_in(Scalar t, Setpoints<Scalar>& out) const {
+    if constexpr (kernel_compiled_in(K)) {
+      evaluate_with<K>(t, out);
+    } else {
+      out = Setpoints<Scalar>{};
     }
   }
 

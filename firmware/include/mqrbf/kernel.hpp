@@ -18,6 +18,7 @@
 
 #include <cstdint>
 
+#include "mqrbf/config.hpp"
 #include "mqrbf/scalar_math.hpp"
 
 namespace mqrbf {
@@ -28,6 +29,11 @@ enum class KernelType : std::uint8_t {
   inverse_multiquadric = 2,  // 1 / √(r² + σ²)
   inverse_quadric = 3,       // 1 / (r² + σ²)
 };
+
+// Whether this build evaluates blobs of kernel k (config.hpp; all of them by default).
+constexpr bool kernel_compiled_in(KernelType k) {
+  return static_cast<unsigned>(k) < 4 && ((config::kKernels >> static_cast<unsigned>(k)) & 1u) != 0;
+}
 
 // Highest derivative order a caller may ask for. A basis term carries up to order 3
 // (a jerk condition in the Hermite form); locating jerk peaks needs its 4th and 5th

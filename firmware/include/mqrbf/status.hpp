@@ -31,7 +31,12 @@ enum class StatusCode : std::uint8_t {
   // Evaluator::init.
   scalar_mismatch,  // the blob's stored number format is not the evaluator's scalar type
   unsupported,      // a combination this build does not evaluate
-  invalid_argument  // a bad argument (e.g. a period ≤ 0)
+  invalid_argument,  // a bad argument (e.g. a period ≤ 0)
+  // parse_blob (after bad_header, before over_capacity) and Evaluator::init: a valid
+  // blob that this build was configured without (config.hpp). Last, so that the codes
+  // above keep their numbers.
+  kernel_not_compiled_in,  // the blob's kernel is not compiled into this build
+  format_not_compiled_in   // the blob's number format is not compiled into this build
 };
 
 // A short, stable, lower-case name for each code ("crc_mismatch"); never null.
@@ -54,6 +59,8 @@ constexpr const char* to_string(StatusCode code) {
     case StatusCode::scalar_mismatch: return "scalar_mismatch";
     case StatusCode::unsupported: return "unsupported";
     case StatusCode::invalid_argument: return "invalid_argument";
+    case StatusCode::kernel_not_compiled_in: return "kernel_not_compiled_in";
+    case StatusCode::format_not_compiled_in: return "format_not_compiled_in";
   }
   return "unknown";
 }
@@ -78,6 +85,8 @@ constexpr const char* describe(StatusCode code) {
     case StatusCode::scalar_mismatch: return "the blob's number format is not the evaluator's";
     case StatusCode::unsupported: return "not supported in this number format";
     case StatusCode::invalid_argument: return "invalid argument";
+    case StatusCode::kernel_not_compiled_in: return "the blob's kernel is not compiled into this firmware";
+    case StatusCode::format_not_compiled_in: return "the blob's number format is not compiled into this firmware";
   }
   return "unknown error";
 }
