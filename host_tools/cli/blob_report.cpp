@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <iterator>
 
+#include "mqrbf/planner/sampling.hpp"
+
 namespace mqrbf::cli {
 namespace {
 
@@ -29,7 +31,9 @@ std::string invalid_blob_message(const std::string& path, Status status) {
 
 void print_error_table(std::ostream& out, const planner::VerifyReport& report, AngleUnits units) {
   const std::string u = unit_name(units);
-  const std::string per_s[4] = {u, u + "/s", u + "/s^2", u + "/s^3"};
+  const planner::Units plan_units = units == AngleUnits::deg ? planner::Units::deg : planner::Units::rad;
+  const std::string per_s[4] = {planner::unit_of_order(plan_units, 0), planner::unit_of_order(plan_units, 1),
+                                planner::unit_of_order(plan_units, 2), planner::unit_of_order(plan_units, 3)};
   out << "scalar " << planner::to_string(report.scalar) << ", " << report.samples << " samples every "
       << number(report.period_s * 1e3) << " ms, against double\n";
   out << "  quantity  max error          joint  share      tolerance\n";

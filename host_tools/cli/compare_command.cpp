@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "mqrbf/planner/comparison.hpp"
+#include "mqrbf/planner/sampling.hpp"
 #include "report.hpp"
 #include "task_options.hpp"
 
@@ -42,8 +43,8 @@ std::string table(const planner::Task& task, double total_time, const std::vecto
                   row.report.evaluations);
     out << line;
   }
-  out << "units: " << derivative_unit(task.units, 1) << ", " << derivative_unit(task.units, 2) << ", "
-      << derivative_unit(task.units, 3) << "\n";
+  out << "units: " << planner::unit_of_order(task.units, 1) << ", " << planner::unit_of_order(task.units, 2) << ", "
+      << planner::unit_of_order(task.units, 3) << "\n";
   return out.str();
 }
 

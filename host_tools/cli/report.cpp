@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <string>
 
+#include "mqrbf/planner/sampling.hpp"
+
 namespace mqrbf::cli {
 
 using planner::JointMetrics;
@@ -10,13 +12,6 @@ using planner::Metrics;
 using planner::Task;
 using planner::Trajectory;
 using planner::Units;
-
-std::string derivative_unit(Units units, int order) {
-  std::string unit(planner::to_string(units));
-  if (order == 1) unit += "/s";
-  if (order > 1) unit += "/s^" + std::to_string(order);
-  return unit;
-}
 
 namespace {
 
@@ -40,7 +35,7 @@ void print_metrics_table(std::ostream& out, const Task& task, const Trajectory& 
   out << "kernel " << planner::to_string(trajectory.kernel) << ", form " << planner::to_string(trajectory.form)
       << ", " << trajectory.joint_count() << " joints, " << trajectory.knots.size() << " knots, T = "
       << format("%.4f", metrics.duration) << " s, JM = " << format("%.2f", metrics.jerk_index) << " "
-      << derivative_unit(units, 3) << "\n\n";
+      << planner::unit_of_order(units, 3) << "\n\n";
 
   char line[256];
   std::snprintf(line, sizeof line, "%-10s %7s %9s %9s %9s %9s %9s %9s %9s %9s %9s\n", "joint", "sigma", "q_max",
@@ -52,8 +47,8 @@ void print_metrics_table(std::ostream& out, const Task& task, const Trajectory& 
                   m.velocity_mean, m.acceleration_mean, m.jerk_mean, m.jerk_rms, m.condition);
     out << line;
   }
-  out << "units: " << derivative_unit(units, 0) << ", " << derivative_unit(units, 1) << ", "
-      << derivative_unit(units, 2) << ", " << derivative_unit(units, 3) << "\n";
+  out << "units: " << planner::unit_of_order(units, 0) << ", " << planner::unit_of_order(units, 1) << ", "
+      << planner::unit_of_order(units, 2) << ", " << planner::unit_of_order(units, 3) << "\n";
 
   if (!task.limits) {
     return;

@@ -12,7 +12,4 @@ namespace mqrbf::cli {
 void print_metrics_table(std::ostream& out, const planner::Task& task, const planner::Trajectory& trajectory,
                          const planner::Metrics& metrics);
 
-// "deg/s^2" and the like: the unit of the k-th derivative in the task's units.
-std::string derivative_unit(planner::Units units, int order);
-
 }  // namespace mqrbf::cli

@@ -12,6 +12,7 @@
 #include "mqrbf/planner/optimize.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/safety.hpp"
+#include "mqrbf/planner/sampling.hpp"
 #include "progress.hpp"
 
 namespace mqrbf::cli {
@@ -40,11 +41,6 @@ struct Subject {
   std::vector<std::byte> blob_bytes;            // the blob to evaluate as stored, or
   std::optional<planner::BlobContents> encode;  // the numbers to encode in the target format first
 };
-
-std::string unit_suffix(planner::Units units, int order) {
-  static constexpr const char* kPerSecond[4] = {"", "/s", "/s^2", "/s^3"};
-  return std::string(to_string(units)) + kPerSecond[order];
-}
 
 std::string format(const char* pattern, double x) {
   char buffer[48];
@@ -175,7 +171,7 @@ void print_limits(std::ostream& out, const planner::SafetyReport& report, const 
     std::snprintf(line, sizeof line, "  %-8s  %-12s  %-9s  %11.5g  %11.5g  %6.1f %%  %9.4f%s\n",
                   std::string(trajectory.joint_name(check.joint)).c_str(),
                   std::string(planner::derivative_name(check.order)).c_str(),
-                  unit_suffix(trajectory.units, check.order).c_str(), check.peak + check.numeric_error, check.limit,
+                  planner::unit_of_order(trajectory.units, check.order).c_str(), check.peak + check.numeric_error, check.limit,
                   100.0 * check.margin(), check.time, check.holds() ? "" : "  EXCEEDED");
     out << line;
   }
@@ -200,7 +196,7 @@ void print_ends(std::ostream& out, const planner::SafetyReport& report, const pl
   const planner::EndCheck& worst = *report.worst_end();
   out << "end conditions: " << report.ends.size() - static_cast<std::size_t>(failed) << " of " << report.ends.size()
       << " met; largest deviation " << format("%.3g", worst.deviation()) << " "
-      << unit_suffix(trajectory.units, worst.order) << " (" << trajectory.joint_name(worst.joint) << " "
+      << planner::unit_of_order(trajectory.units, worst.order) << " (" << trajectory.joint_name(worst.joint) << " "
       << planner::derivative_name(worst.order) << " at the " << (worst.at_end ? "end" : "start") << ", tolerance "
       << format("%.3g", worst.tolerance) << ")\n";
 }
@@ -231,7 +227,7 @@ std::string report_json(const VerifyCommandOptions& options, const Subject& subj
     for (const planner::LimitCheck& c : report.limits) {
       limits.push_back({{"joint", name(c.joint)},
                         {"quantity", planner::derivative_name(c.order)},
-                        {"unit", unit_suffix(t.units, c.order)},
+                        {"unit", planner::unit_of_order(t.units, c.order)},
                         {"peak", c.peak + c.numeric_error},
                         {"limit", c.limit},
                         {"margin", c.margin()},
