@@ -49,34 +49,21 @@ std::string knot_data(const planner::Trajectory& trajectory) {
   return out;
 }
 
-const planner::Peak& peak_of(const planner::JointMetrics& m, int order) {
-  switch (order) {
-    case 0: return m.position;
-    case 1: return m.velocity;
-    case 2: return m.acceleration;
-    default: return m.jerk;
-  }
-}
-
-const std::vector<double>& limit_of(const planner::Limits& limits, int order) {
-  return order == 1 ? limits.velocity : order == 2 ? limits.acceleration : limits.jerk;
-}
-
 // The largest |q^(k)| over every joint, as a labelled point on its panel.
 std::string peak_label(const planner::Plan& plan, int order) {
   int worst = 0;
   for (int j = 1; j < static_cast<int>(plan.metrics.joints.size()); ++j) {
-    if (peak_of(plan.metrics.joints[static_cast<std::size_t>(j)], order).value >
-        peak_of(plan.metrics.joints[static_cast<std::size_t>(worst)], order).value) {
+    if (plan.metrics.joints[static_cast<std::size_t>(j)].peak_of_order(order).value >
+        plan.metrics.joints[static_cast<std::size_t>(worst)].peak_of_order(order).value) {
       worst = j;
     }
   }
-  const planner::Peak& peak = peak_of(plan.metrics.joints[static_cast<std::size_t>(worst)], order);
+  const planner::Peak& peak = plan.metrics.joints[static_cast<std::size_t>(worst)].peak_of_order(order);
   const double signed_value = plan.trajectory.derivative(worst, order, peak.time);
   std::string text = "max |q" + std::string(kPrimes[order]) + "| = " + number(peak.value) + " " +
                      planner::unit_of_order(plan.trajectory.units, order);
   if (plan.limits && order > 0) {
-    const double limit = limit_of(*plan.limits, order)[static_cast<std::size_t>(worst)];
+    const double limit = plan.limits->of_order(order)[static_cast<std::size_t>(worst)];
     text += " (" + number(100.0 * peak.value / limit, 3) + "% of limit)";
   }
   text += " at t = " + number(peak.time, 3) + " s, " + plan.trajectory.joints[static_cast<std::size_t>(worst)].name;
@@ -166,7 +153,7 @@ planner::Result<bool> render_profiles(const std::vector<LabeledPlan>& plans, con
       }
     } else if (main.limits) {
       for (int j = 0; j < joints; ++j) {
-        const std::string limit = planner::shortest(limit_of(*main.limits, order)[static_cast<std::size_t>(j)]);
+        const std::string limit = planner::shortest(main.limits->of_order(order)[static_cast<std::size_t>(j)]);
         for (const char* sign : {"", "-"}) {
           items.push_back(sign + limit + " with lines dt 2 lw 1 lc rgb '" + colour(j) + "' notitle");
         }

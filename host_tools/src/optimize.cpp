@@ -27,13 +27,10 @@ std::string_view derivative_name(int order) {
 namespace {
 
 double limit_of(const Limits& limits, int joint, int order) {
-  const auto j = static_cast<std::size_t>(joint);
-  return order == 1 ? limits.velocity[j] : order == 2 ? limits.acceleration[j] : limits.jerk[j];
+  return limits.of_order(order)[static_cast<std::size_t>(joint)];
 }
 
-double peak_of(const JointMetrics& m, int order) {
-  return order == 1 ? m.velocity.value : order == 2 ? m.acceleration.value : m.jerk.value;
-}
+double peak_of(const JointMetrics& m, int order) { return m.peak_of_order(order).value; }
 
 std::string format_number(double value) {
   char buffer[32];

@@ -10,14 +10,6 @@
 namespace mqrbf::planner {
 namespace {
 
-const std::vector<double>& limit_list(const Limits& limits, int order) {
-  return order == 1 ? limits.velocity : order == 2 ? limits.acceleration : limits.jerk;
-}
-
-const Peak& peak_of(const JointMetrics& joint, int order) {
-  return order == 1 ? joint.velocity : order == 2 ? joint.acceleration : joint.jerk;
-}
-
 std::string number(double x) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.4g", x);
@@ -87,12 +79,12 @@ SafetyReport check_safety(const Trajectory& trajectory, const SafetyExpectations
   if (expectations.limits) {
     for (int j = 0; j < n; ++j) {
       for (int order = 1; order <= 3; ++order) {
-        const Peak& peak = peak_of(metrics.joints[static_cast<std::size_t>(j)], order);
+        const Peak& peak = metrics.joints[static_cast<std::size_t>(j)].peak_of_order(order);
         report.limits.push_back({.joint = j,
                                  .order = order,
                                  .peak = peak.value,
                                  .time = peak.time,
-                                 .limit = limit_list(*expectations.limits, order)[static_cast<std::size_t>(j)],
+                                 .limit = expectations.limits->of_order(order)[static_cast<std::size_t>(j)],
                                  .numeric_error = numeric ? numeric->max_error[order] : 0.0});
       }
     }
@@ -107,8 +99,8 @@ SafetyReport check_safety(const Trajectory& trajectory, const SafetyExpectations
           if (!required) continue;
           // The scale a deviation is judged on: the limit, or the motion's own peak.
           double scale = expectations.limits
-                             ? limit_list(*expectations.limits, order)[static_cast<std::size_t>(j)]
-                             : peak_of(metrics.joints[static_cast<std::size_t>(j)], order).value;
+                             ? expectations.limits->of_order(order)[static_cast<std::size_t>(j)]
+                             : metrics.joints[static_cast<std::size_t>(j)].peak_of_order(order).value;
           scale = std::max(scale, 1e-9);
           report.ends.push_back({.joint = j,
                                  .at_end = at_end,

@@ -33,6 +33,11 @@ struct JointMetrics {
   double jerk_mean = 0.0;          // (1/T) ∫ |q'''| dt
   double jerk_rms = 0.0;           // √((1/T) ∫ q'''² dt)
   double condition = 0.0;
+
+  // Derivative order k (0 = position … 3 = jerk).
+  const Peak& peak_of_order(int k) const {
+    return k == 0 ? position : k == 1 ? velocity : k == 2 ? acceleration : jerk;
+  }
 };
 
 struct Metrics {

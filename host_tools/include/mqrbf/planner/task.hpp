@@ -39,6 +39,9 @@ struct Limits {
   std::vector<double> velocity;      // one per joint, > 0
   std::vector<double> acceleration;  // one per joint, > 0
   std::vector<double> jerk;          // one per joint, > 0
+
+  // Derivative order k (1 = velocity, 2 = acceleration, 3 = jerk).
+  const std::vector<double>& of_order(int k) const { return k == 1 ? velocity : k == 2 ? acceleration : jerk; }
 };
 
 struct InterpolationSettings {
