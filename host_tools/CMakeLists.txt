@@ -36,7 +36,7 @@ mqrbf_set_warnings(mqrbf)
 # Plan → trajectory blob / C++ header, and its verification with the firmware's own
 # evaluator in the target's number format (the safety report is in the planner: plan
 # certifies with it too).
-add_library(mqrbf_export src/export.cpp)
+add_library(mqrbf_export src/export.cpp src/verified_blob.cpp)
 add_library(mqrbf::export ALIAS mqrbf_export)
 target_link_libraries(mqrbf_export PUBLIC mqrbf::planner)
 mqrbf_set_warnings(mqrbf_export)

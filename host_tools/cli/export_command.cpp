@@ -10,6 +10,7 @@
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/ros_export.hpp"
 #include "mqrbf/planner/safety.hpp"
+#include "mqrbf/planner/verified_blob.hpp"
 
 namespace mqrbf::cli {
 namespace {
@@ -61,10 +62,6 @@ int run(const ExportOptions& options) {
               << " Hz, radians)\n";
     return kExitOk;
   }
-  planner::Result<planner::BlobContents> contents = planner::blob_contents(plan->trajectory, plan->limits, *scalar);
-  if (!contents) {
-    return report_error(source + ": " + contents.error().message, kExitRejected);
-  }
   planner::VerifyOptions verify_options;
   verify_options.position_tolerance = options.position_tolerance;
   verify_options.derivative_tolerance = options.derivative_tolerance;
@@ -74,49 +71,40 @@ int run(const ExportOptions& options) {
     return better ? "; " + planner::to_string(*better) + " would do (--scalar " + planner::to_string(*better) + ")"
                   : std::string("; no format meets the tolerance");
   };
-  planner::Result<std::vector<std::byte>> blob = planner::encode_blob(*contents);
-  if (!blob) {
-    return report_error(source + ": " + blob.error().message + suggestion(), kExitRejected);
+  // The same verification as `mqrbf verify PLAN --scalar S`, before anything is written:
+  // the exact peaks plus the format's error within every limit, waypoints and ends met.
+  const planner::Result<planner::VerifiedBlob> verified = planner::verified_blob(
+      plan->trajectory, {plan->limits, plan->waypoints, plan->boundary}, *scalar, verify_options);
+  if (!verified) {
+    return report_error(source + ": " + verified.error().message + suggestion(), kExitRejected);
   }
-  // The same verification as `mqrbf verify`, before anything is written.
-  BlobView view;
-  if (const Status status = parse_blob(*blob, view); !status.ok()) {
-    return report_error(invalid_blob_message(options.output, status), kExitRejected);
-  }
-  const planner::Result<planner::VerifyReport> report = planner::verify_blob(view, plan->trajectory, verify_options);
-  if (!report) {
-    return report_error(source + ": " + report.error().message, kExitRejected);
-  }
-  if (!report->within_tolerance()) {
+  const AngleUnits units = plan->trajectory.units == planner::Units::deg ? AngleUnits::deg : AngleUnits::rad;
+  if (!verified->numeric.within_tolerance()) {
     return report_error(source + ": " + planner::to_string(*scalar) + " refused: " +
-                            refusal_reason(*report, view.units) + suggestion(),
+                            refusal_reason(verified->numeric, units) + suggestion(),
                         kExitRejected);
   }
-  // The one verdict, as `mqrbf verify PLAN --scalar S` gives it: the exact peaks plus
-  // the format's error within every limit, the waypoints and end conditions met.
-  const planner::SafetyReport safety =
-      planner::check_safety(plan->trajectory, {plan->limits, plan->waypoints, plan->boundary},
-                            {options.position_tolerance, options.derivative_tolerance}, *report);
-  if (!safety.safe()) {
+  if (!verified->safety.safe()) {
     return report_error(source + ": not exported, not safe to run in " + planner::to_string(*scalar) + ": " +
-                            safety.first_failure(),
+                            verified->safety.first_failure(),
                         kExitRejected);
   }
+  const std::vector<std::byte>& blob = verified->bytes;
   std::string bytes;
   if (options.format == "header") {
-    planner::Result<std::string> header = planner::blob_header_source(*blob, options.symbol, source);
+    planner::Result<std::string> header = planner::blob_header_source(blob, options.symbol, source);
     if (!header) return report_error(header.error().message, kExitBadInput);
     bytes = std::move(header).value();
   } else {
-    bytes.assign(reinterpret_cast<const char*>(blob->data()), blob->size());
+    bytes.assign(reinterpret_cast<const char*>(blob.data()), blob.size());
   }
   if (const auto written = planner::write_file_atomically(options.output, bytes); !written) {
     return report_error(written.error().message, kExitBadInput);
   }
   std::ostringstream out;
-  out << "wrote " << options.output << " (" << options.format << ", " << blob->size() << "-byte blob, "
+  out << "wrote " << options.output << " (" << options.format << ", " << blob.size() << "-byte blob, "
       << planner::to_string(*scalar) << ")\n";
-  print_verify_report(out, *report, view.units);
+  print_verify_report(out, verified->numeric, units);
   std::cout << out.str();
   return kExitOk;
 }

@@ -25,6 +25,7 @@
 #include "mqrbf/hal/linux/socketcan_bus.hpp"
 #include "mqrbf/planner/blob_evaluator.hpp"
 #include "mqrbf/planner/export.hpp"
+#include "mqrbf/planner/verified_blob.hpp"
 #include "mqrbf/planner/scalar_type.hpp"
 #include "mqrbf/run/bus_config.hpp"
 
@@ -501,6 +502,17 @@ int run_with(const RunOptions& options, const BlobView& view, planner::BlobEvalu
                         "(export from a plan with limits)", kExitBadInput);
   }
   for (std::size_t i = 0; i < kMaxJoints; ++i) config.drives[i].limits = limits[i];
+  // verify's verdict at this run's period: every tick the loop will evaluate is finite
+  // and the motion keeps the blob's limits, or no drive is touched.
+  planner::VerifyOptions at_this_period;
+  at_this_period.period_ns = static_cast<std::int64_t>(config.master.period);
+  const planner::Result<planner::SafetyReport> certified = planner::certify_blob(view, at_this_period);
+  if (!certified) return report_error(options.blob_path + ": " + certified.error().message, kExitBadInput);
+  if (!certified->safe()) {
+    return report_error(options.blob_path + ": not run, not safe to run at this period: " +
+                            certified->first_failure(),
+                        kExitRejected);
+  }
   const control::SetpointSource& source = evaluator;
 
   // Arithmetic only: refused before the bus is opened.

@@ -21,6 +21,13 @@ struct SampleOptions {
 };
 
 planner::Result<planner::Samples> sample_file(const SampleOptions& options) {
+  // A --rate error names the flag; any other names the file.
+  const auto named = [&options](planner::Result<planner::Samples> samples) -> planner::Result<planner::Samples> {
+    if (!samples && samples.error().message.rfind("--rate", 0) != 0) {
+      return planner::Error{options.input + ": " + samples.error().message};
+    }
+    return samples;
+  };
   const planner::Result<std::vector<std::byte>> file = planner::read_binary_file(options.input);
   if (!file) return file.error();
   const std::span<const std::byte> bytes(*file);
@@ -29,16 +36,12 @@ planner::Result<planner::Samples> sample_file(const SampleOptions& options) {
     if (const Status status = parse_blob(bytes, view); !status.ok()) {
       return planner::Error{invalid_blob_message(options.input, status)};
     }
-    planner::Result<planner::Samples> samples = planner::sample(view, options.rate);
-    if (!samples && samples.error().message.rfind("--rate", 0) != 0) {
-      return planner::Error{options.input + ": " + samples.error().message};
-    }
-    return samples;
+    return named(planner::sample(view, options.rate));
   }
   const planner::Result<planner::Plan> plan =
       planner::parse_plan(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), options.input);
   if (!plan) return plan.error();
-  return planner::sample(plan->trajectory, options.rate);
+  return named(planner::sample(plan->trajectory, options.rate));
 }
 
 int run(const SampleOptions& options) {

@@ -27,6 +27,26 @@ Samples allocate(double rate, Units units, std::vector<std::string> joints, std:
 
 std::string rate_text(double rate) { return shortest(rate) + " Hz"; }
 
+constexpr const char* kPrimes[kSampledOrders] = {"", "'", "''", "'''"};
+
+// A NaN or an infinity in a sample would reach a CSV, a figure or a controller as a
+// setpoint: the evaluation fails at the first one instead.
+Result<Samples> finite_only(Samples s) {
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(s.time.size()); ++i) {
+    for (int order = 0; order < kSampledOrders; ++order) {
+      for (Eigen::Index j = 0; j < s.values[order].cols(); ++j) {
+        if (!std::isfinite(s.values[order](i, j))) {
+          static constexpr const char* kNames[kSampledOrders] = {"position", "velocity", "acceleration", "jerk"};
+          return Error{"the trajectory evaluates to a non-finite " + std::string(kNames[order]) + " of joint " +
+                       escape::for_message(s.joints[static_cast<std::size_t>(j)]) + " at t = " +
+                       shortest(s.time[static_cast<std::size_t>(i)]) + " s; it cannot be sampled"};
+        }
+      }
+    }
+  }
+  return s;
+}
+
 }  // namespace
 
 std::string shortest(double x) {
@@ -76,7 +96,7 @@ Result<Samples> sample(const Trajectory& trajectory, double rate) {
       for (int order = 0; order < kSampledOrders; ++order) s.values[order](row, j) = out[order];
     }
   }
-  return s;
+  return finite_only(std::move(s));
 }
 
 namespace {
@@ -107,7 +127,7 @@ Result<Samples> sample_in(BlobEvaluator& evaluator, const BlobView& blob, double
       s.values[kJerk](row, col) = out[j].j;
     }
   }
-  return s;
+  return finite_only(std::move(s));
 }
 
 }  // namespace
@@ -133,7 +153,6 @@ Result<Samples> sample(const BlobView& blob, double rate) {
 }
 
 std::string samples_to_csv(const Samples& samples) {
-  static constexpr const char* kPrimes[kSampledOrders] = {"", "'", "''", "'''"};
   std::string out = "t [s]";
   for (const std::string& joint : samples.joints) {
     for (int order = 0; order < kSampledOrders; ++order) {

@@ -410,6 +410,28 @@ TEST_F(BadInput, AnEvaluationThatIsNotFiniteOnTheGridIsNotSafe) {
   EXPECT_EQ(r.status, 1) << r.out << r.err;
   EXPECT_NE(r.out.find("is not finite at t = 0 s"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("safe to run\n"), std::string::npos) << r.out;
+  // Nothing that evaluates it passes a NaN on: not as CSV, not as a setpoint. The run
+  // is refused before the bus is opened (there is no CAN here: the refusal comes first).
+  expect_refused(run("sample nan.mqt"), 2, "nan.mqt", "evaluates to a non-finite velocity of joint 'q1' at t = 0 s");
+  expect_refused(run("run nan.mqt --nodes 1"), 1, "nan.mqt", "is not finite at t = 0 s");
+}
+
+TEST_F(BadInput, ABlobBeyondItsOwnLimitsIsNotRun) {
+  // The two-knot blob's velocity peaks far above 10⁻³ deg/s: verify says so, and run
+  // gives the same verdict at its own period instead of streaming the setpoints.
+  auto c = small_blob({mqrbf::ScalarFormat::f64, 0});
+  c.limits = mqrbf::planner::Limits{{1e-3}, {1e3}, {1e3}};
+  write_bytes("fast.mqt", *encode_blob(c));
+  const Outcome verified = run("verify fast.mqt -q");
+  EXPECT_EQ(verified.status, 1) << verified.out << verified.err;
+  EXPECT_NE(verified.out.find("NOT SAFE TO RUN: joint 'q1' velocity peak"), std::string::npos) << verified.out;
+  expect_refused(run("run fast.mqt --nodes 1 --period 2ms"), 1, "fast.mqt",
+                 "not safe to run at this period: joint 'q1' velocity peak");
+  c.limits = mqrbf::planner::Limits{{1e3}, {1e3}, {1e3}};
+  write_bytes("slow.mqt", *encode_blob(c));
+  // Within its limits, the same blob gets past the check to the bus, which is not here.
+  const Outcome slow = run("run slow.mqt --nodes 1 --iface mqrbf-none0");
+  EXPECT_NE(slow.err.find("--iface"), std::string::npos) << slow.err;
 }
 
 TEST(SafetyReport, ANonFiniteEvaluationIsTheFirstFailure) {

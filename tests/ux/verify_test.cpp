@@ -17,6 +17,8 @@
 #include "mqrbf/planner/analysis.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/safety.hpp"
+#include "mqrbf/planner/sampling.hpp"
+#include "mqrbf/planner/verified_blob.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -85,6 +87,54 @@ TEST(Safety, TheNumericErrorOfTheTargetIsAddedToEveryPeak) {
     const double added = report.limits[i].order == 1 ? 1.5 : 0.0;
     EXPECT_NEAR(report.limits[i].margin(), exact.limits[i].margin() - added / exact.limits[i].limit, 1e-12);
   }
+}
+
+// ------------------------------------------------ a trajectory to a verified blob
+
+TEST(VerifiedBlob, APumaPlanBecomesBytesThatStartAndEndOnItsWaypoints) {
+  const planner::Plan plan = puma_plan();
+  const planner::Result<planner::VerifiedBlob> blob =
+      planner::verified_blob(plan.trajectory, expectations_of(plan), {ScalarFormat::f32, 0});
+  ASSERT_TRUE(blob.ok()) << blob.error().message;
+  ASSERT_FALSE(blob->bytes.empty()) << blob->safety.first_failure();
+  EXPECT_TRUE(blob->safety.safe());
+  EXPECT_TRUE(blob->numeric.within_tolerance());
+  // The bytes, read as the controller reads them, start at the first waypoint and end at
+  // the last (Table 4's rows, not anything the encoder says of itself).
+  BlobView view;
+  ASSERT_TRUE(parse_blob(blob->bytes, view).ok());
+  const planner::Result<planner::Samples> samples = planner::sample(view, 1000.0);
+  ASSERT_TRUE(samples.ok()) << samples.error().message;
+  const Eigen::MatrixXd& q = samples->values[planner::kPosition];
+  for (int j = 0; j < 6; ++j) {
+    EXPECT_NEAR(q(0, j), (*plan.waypoints)(0, j), 1e-3) << j;
+    EXPECT_NEAR(q(q.rows() - 1, j), (*plan.waypoints)(3, j), 1e-3) << j;
+  }
+  // And verify's verdict on the blob alone, at the grid run uses, agrees.
+  for (const std::int64_t period_ns : {1'000'000, 2'000'000}) {
+    planner::VerifyOptions options;
+    options.period_ns = period_ns;
+    const planner::Result<planner::SafetyReport> alone = planner::certify_blob(view, options);
+    ASSERT_TRUE(alone.ok()) << alone.error().message;
+    EXPECT_TRUE(alone->safe()) << alone->first_failure();
+  }
+}
+
+TEST(VerifiedBlob, NoBytesForAPlanOverItsLimitsOrAFormatTooSmall) {
+  const planner::Plan plan = puma_plan();
+  planner::SafetyExpectations tighter = expectations_of(plan);
+  const planner::SafetyReport exact = planner::check_safety(plan.trajectory, tighter);
+  tighter.limits->jerk[1] = exact.limits[1 * 3 + 2].peak * 0.99;  // q2's jerk
+  const planner::Result<planner::VerifiedBlob> over =
+      planner::verified_blob(plan.trajectory, tighter, {ScalarFormat::f32, 0});
+  ASSERT_TRUE(over.ok()) << over.error().message;
+  EXPECT_TRUE(over->bytes.empty());
+  EXPECT_NE(over->safety.first_failure().find("joint 'q2' jerk"), std::string::npos) << over->safety.first_failure();
+  // q3.28 holds ±8: the PUMA's weights do not fit, which is a result (exit 1), not bad input.
+  const planner::Result<planner::VerifiedBlob> small =
+      planner::verified_blob(plan.trajectory, expectations_of(plan), {ScalarFormat::q32, 28});
+  ASSERT_FALSE(small.ok());
+  EXPECT_FALSE(small.error().message.empty());
 }
 
 TEST(Safety, AMovedWaypointIsMissedByExactlyTheMove) {

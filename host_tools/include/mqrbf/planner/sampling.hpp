@@ -43,7 +43,8 @@ inline constexpr std::int64_t kMaxSamples = 10'000'000;
 // --rate when the rate is not a positive finite number or gives too many samples.
 Result<std::int64_t> last_tick(double duration, double rate);
 
-// The trajectory's own evaluation (Trajectory::derivative) at every tick.
+// The trajectory's own evaluation (Trajectory::derivative) at every tick. Both overloads
+// fail at the first sample that is NaN or infinite, naming the joint, order and time.
 Result<Samples> sample(const Trajectory& trajectory, double rate);
 
 // A parsed blob evaluated by the firmware's Evaluator in the blob's own number format
