@@ -2,6 +2,9 @@
 
 #include "mqrbf/planner/task.hpp"
 
+#include "mqrbf/planner/optimize.hpp"
+#include "mqrbf/planner/trajectory.hpp"
+
 #include <filesystem>
 #include <fstream>
 #include <optional>
@@ -409,6 +412,89 @@ INSTANTIATE_TEST_SUITE_P(Task, TaskBadInput, testing::ValuesIn(kBadInputs),
                          [](const testing::TestParamInfo<BadInput>& param) {
                            return std::string(param.param.label);
                          });
+
+// ------------------------------------------------------------ tasks made in code
+
+Task puma_from_file() {
+  Result<Task> task = load_task(std::filesystem::path(MQRBF_SOURCE_DIR) / "examples" / "puma560.yaml");
+  EXPECT_TRUE(task.ok()) << task.error().message;
+  return std::move(task).value();
+}
+
+TEST(TaskValidation, EveryExampleFilePasses) {
+  for (const char* name : {"puma560.yaml", "single_link.yaml", "ur5e.yaml"}) {
+    const Result<Task> task = load_task(std::filesystem::path(MQRBF_SOURCE_DIR) / "examples" / name);
+    ASSERT_TRUE(task.ok()) << task.error().message;
+    const Result<bool> valid = validate(*task);
+    EXPECT_TRUE(valid.ok()) << name << ": " << valid.error().message;
+  }
+}
+
+// A task built in code can be wrong in ways a file cannot reach: the planner refuses it
+// by name (bad input) instead of reading past a vector's end.
+TEST(TaskValidation, ShapesThatDisagreeAreBadInputNamingTheField) {
+  struct Case {
+    const char* what;
+    void (*edit)(Task&);
+    const char* message;
+  };
+  const Case cases[] = {
+      {"a waypoint column short", [](Task& t) { t.waypoints.conservativeResize(Eigen::NoChange, 5); },
+       "waypoints: rows of 5 values for 6 joints"},
+      {"one jerk limit short", [](Task& t) { t.limits->jerk.pop_back(); }, "limits.jerk: expected 6 values, got 5"},
+      {"sigma for two joints", [](Task& t) { t.sigma = {1.0, 1.0}; }, "sigma: expected 6 values, got 2"},
+      {"an interval too many", [](Task& t) { t.intervals.push_back(1.0); }, "intervals: expected 3 values, got 4"},
+      {"a NaN waypoint", [](Task& t) { t.waypoints(1, 2) = std::nan(""); }, "waypoints: not every value is a finite"},
+      {"a negative velocity limit", [](Task& t) { t.limits->velocity[3] = -1.0; },
+       "limits.velocity[3]: must be a positive finite number"},
+      {"one knot", [](Task& t) { t.waypoints.conservativeResize(1, Eigen::NoChange); },
+       "waypoints: expected at least 2 rows"},
+      {"two joints of one name", [](Task& t) { t.joints[4] = t.joints[1]; }, "joints[4]: duplicate joint name"},
+      {"an infinite end velocity", [](Task& t) { t.boundary.end.velocity = HUGE_VAL; }, "boundary.end: not a finite"},
+      {"bounds upside down", [](Task& t) { t.bounds.sigma = {2.0, 1.0}; }, "bounds.sigma: minimum must be"},
+  };
+  for (const Case& c : cases) {
+    Task task = puma_from_file();
+    task.intervals = {3.0, 3.0, 3.0};
+    task.sigma.assign(6, 1.0);
+    c.edit(task);
+    const Result<bool> valid = validate(task);
+    ASSERT_FALSE(valid.ok()) << c.what;
+    EXPECT_EQ(valid.error().code, ErrorCode::bad_input) << c.what;
+    EXPECT_NE(valid.error().message.find(c.message), std::string::npos) << c.what << ": " << valid.error().message;
+    EXPECT_NE(valid.error().message.find("puma560.yaml"), std::string::npos) << valid.error().message;
+    // Each entry point that reads a task says the same, without touching the data.
+    const Result<Optimized> planned = optimize(task, Objective::fixed_time(9.0971));
+    ASSERT_FALSE(planned.ok()) << c.what;
+    EXPECT_EQ(planned.error().message, valid.error().message);
+    const Result<Trajectory> interpolated = interpolate(task);
+    ASSERT_FALSE(interpolated.ok()) << c.what;
+    EXPECT_EQ(interpolated.error().message, valid.error().message);
+  }
+}
+
+TEST(TaskValidation, ObjectivesAreNamedAndChecked) {
+  EXPECT_EQ(Objective::min_time().mode, Objective::Mode::min_time);
+  const Objective fixed = Objective::fixed_time(9.0971);
+  EXPECT_EQ(fixed.mode, Objective::Mode::total_time);
+  EXPECT_EQ(fixed.total_time, 9.0971);
+  const Objective weighted = Objective::weighted(1.0, 0.05);
+  EXPECT_EQ(weighted.mode, Objective::Mode::weighted);
+  EXPECT_EQ(weighted.time_weight, 1.0);
+  EXPECT_EQ(weighted.jerk_weight, 0.05);
+  EXPECT_TRUE(validate(fixed).ok());
+  EXPECT_TRUE(validate(weighted).ok());
+  for (const Objective& bad : {Objective::fixed_time(0.0), Objective::fixed_time(-1.0), Objective::fixed_time(HUGE_VAL),
+                               Objective::weighted(0.0, 0.0), Objective::weighted(-1.0, 1.0)}) {
+    const Result<bool> valid = validate(bad);
+    ASSERT_FALSE(valid.ok());
+    EXPECT_EQ(valid.error().code, ErrorCode::bad_input);
+    EXPECT_EQ(valid.error().message.rfind("objective.", 0), 0u) << valid.error().message;
+    const Result<Optimized> planned = optimize(puma_from_file(), bad);
+    ASSERT_FALSE(planned.ok());
+    EXPECT_EQ(planned.error().message, valid.error().message);
+  }
+}
 
 }  // namespace
 }  // namespace mqrbf::planner

@@ -28,7 +28,7 @@ int main() {
                                 {60, 60, 75, 70, 90, 80},       // deg/s^2
                                 {60, 66, 85, 70, 75, 70}};      // deg/s^3
   // Least jerk (JM) at T = 9.0971 s; boundary: rest at both ends (the defaults).
-  const planner::Objective objective{planner::Objective::Mode::total_time, 0.0, 1.0, 9.0971};
+  const planner::Objective objective = planner::Objective::fixed_time(9.0971);
 
   const planner::Result<planner::Optimized> plan = planner::optimize(task, objective);
   if (!plan) {

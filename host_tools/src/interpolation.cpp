@@ -219,18 +219,21 @@ Result<JointTrajectory> solve_joint(const System& system, const Eigen::MatrixXd&
   };
   if (!(rcond > 0.0)) {
     return Error{"joint " + name + ": interpolation matrix is singular (" + describe() +
-                 "); change sigma or the intervals"};
+                 "); change sigma or the intervals",
+                 ErrorCode::ill_conditioned};
   }
   const double condition = 1.0 / rcond;
   if (condition > problem.settings.max_condition) {
     return Error{"joint " + name + ": interpolation matrix is ill-conditioned (condition estimate " +
                  format_number(condition) + " > " + format_number(problem.settings.max_condition) + "; " +
                  describe() + "); try a smaller sigma, longer intervals" +
-                 (problem.settings.form == Form::paper ? std::string(", or form hermite") : std::string())};
+                 (problem.settings.form == Form::paper ? std::string(", or form hermite") : std::string()),
+                 ErrorCode::ill_conditioned};
   }
   const Vector w = column_scale.cwiseProduct(lu.solve(y));
   if (!w.allFinite()) {
-    return Error{"joint " + name + ": interpolation weights are not finite (" + describe() + ")"};
+    return Error{"joint " + name + ": interpolation weights are not finite (" + describe() + ")",
+                 ErrorCode::ill_conditioned};
   }
 
   if (sensitivity != nullptr) {
@@ -391,6 +394,7 @@ Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<
 }
 
 Result<Trajectory> interpolate(const Task& task) {
+  if (Result<bool> valid = validate(task); !valid) return valid.error();
   if (task.intervals.empty()) {
     return Error{task.source + ": intervals: missing; the task gives no time intervals"};
   }

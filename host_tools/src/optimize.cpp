@@ -950,6 +950,8 @@ void shorten(const Task& task, const OptimizeOptions& options, Optimized& best, 
 }  // namespace
 
 Result<Optimized> optimize(const Task& task, const Objective& objective, const OptimizeOptions& options) {
+  if (Result<bool> valid = validate(task); !valid) return valid.error();
+  if (Result<bool> valid = validate(objective); !valid) return valid.error();
   const auto started = std::chrono::steady_clock::now();
   Result<Candidate> start = starting_point(task, options);
   if (!start) return start.error();

@@ -88,6 +88,7 @@ std::string format(double value) {
 }  // namespace
 
 Result<std::vector<FrontPoint>> pareto_front(const Task& task, const ParetoOptions& options) {
+  if (Result<bool> valid = validate(task); !valid) return valid.error();
   const Result<Candidate> start = feasible_start(task);
   if (!start) return start.error();
   if (options.population < 8 || options.population % 4 != 0) {
@@ -132,7 +133,7 @@ Result<std::vector<FrontPoint>> pareto_front(const Task& task, const ParetoOptio
       OptimizeOptions polish;
       polish.start = point.parameters;
       const Result<Optimized> polished =
-          optimize(task, Objective{Objective::Mode::total_time, 0.0, 1.0, point.duration}, polish);
+          optimize(task, Objective::fixed_time(point.duration), polish);
       if (polished) {
         const Metrics metrics = analyze(polished->trajectory);
         if (metrics.jerk_index < point.jerk_index) point = {metrics.duration, metrics.jerk_index, polished->parameters};

@@ -480,10 +480,106 @@ const std::optional<double>& EndConditions::of_order(int k) const {
   return kFree;
 }
 
+Result<bool> validate(const Objective& objective) {
+  const auto bad = [](const std::string& field, const std::string& what) -> Result<bool> {
+    return Error{field + ": " + what, ErrorCode::bad_input};
+  };
+  switch (objective.mode) {
+    case Objective::Mode::total_time:
+      if (!(objective.total_time > 0.0) || !std::isfinite(objective.total_time)) {
+        return bad("objective.total_time", "must be a positive finite number of seconds");
+      }
+      break;
+    case Objective::Mode::weighted:
+      if (!(objective.time_weight >= 0.0) || !(objective.jerk_weight >= 0.0) || !std::isfinite(objective.time_weight) ||
+          !std::isfinite(objective.jerk_weight)) {
+        return bad("objective.weights", "must be finite and >= 0");
+      }
+      if (objective.time_weight == 0.0 && objective.jerk_weight == 0.0) {
+        return bad("objective.weights", "time and jerk weights are both 0; nothing to minimise");
+      }
+      break;
+    case Objective::Mode::min_time: break;
+  }
+  return true;
+}
+
+Result<bool> validate(const Task& task) {
+  const std::string where = task.source.empty() ? std::string("task") : escape::visible(task.source);
+  const auto bad = [&where](const std::string& field, const std::string& what) -> Result<bool> {
+    return Error{where + ": " + field + ": " + what, ErrorCode::bad_input};
+  };
+  const auto count = [](std::size_t n) { return std::to_string(n); };
+  const std::size_t joints = task.joints.size();
+  if (joints == 0) return bad("joints", "no joints");
+  if (joints > kMaxTaskJoints) return bad("joints", count(joints) + "; at most " + count(kMaxTaskJoints));
+  for (std::size_t j = 0; j < joints; ++j) {
+    if (task.joints[j].empty()) return bad("joints[" + count(j) + "]", "empty name");
+    for (std::size_t other = 0; other < j; ++other) {
+      if (task.joints[other] == task.joints[j]) {
+        return bad("joints[" + count(j) + "]", "duplicate joint name " + escape::for_message(task.joints[j]));
+      }
+    }
+  }
+  const auto knots = static_cast<std::size_t>(task.waypoints.rows());
+  if (knots < 2) return bad("waypoints", "expected at least 2 rows (knots), got " + count(knots));
+  if (knots > kMaxTaskWaypoints) return bad("waypoints", count(knots) + "; at most " + count(kMaxTaskWaypoints));
+  if (static_cast<std::size_t>(task.waypoints.cols()) != joints) {
+    return bad("waypoints", "rows of " + count(static_cast<std::size_t>(task.waypoints.cols())) + " values for " +
+                                count(joints) + " joints");
+  }
+  if (!task.waypoints.allFinite()) return bad("waypoints", "not every value is a finite number");
+  const auto positive_list = [&](const std::string& field, const std::vector<double>& values,
+                                 std::size_t expected) -> Result<bool> {
+    if (values.size() != expected) {
+      return bad(field, "expected " + count(expected) + " values, got " + count(values.size()));
+    }
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (!(values[i] > 0.0) || !std::isfinite(values[i])) {
+        return bad(field + "[" + count(i) + "]", "must be a positive finite number");
+      }
+    }
+    return true;
+  };
+  if (!task.intervals.empty()) {
+    if (Result<bool> ok = positive_list("intervals", task.intervals, knots - 1); !ok) return ok;
+  }
+  if (!task.sigma.empty()) {
+    if (Result<bool> ok = positive_list("sigma", task.sigma, joints); !ok) return ok;
+  }
+  if (task.limits) {
+    static constexpr const char* kNames[] = {"limits.velocity", "limits.acceleration", "limits.jerk"};
+    for (int k = 1; k <= 3; ++k) {
+      if (Result<bool> ok = positive_list(kNames[k - 1], task.limits->of_order(k), joints); !ok) return ok;
+    }
+  }
+  for (const auto& [end, name] : {std::pair{&task.boundary.start, "boundary.start"}, {&task.boundary.end, "boundary.end"}}) {
+    for (int k = 1; k <= 3; ++k) {
+      if (end->of_order(k) && !std::isfinite(*end->of_order(k))) return bad(name, "not a finite number");
+    }
+  }
+  const InterpolationSettings& interpolation = task.interpolation;
+  if (!(interpolation.delta > 0.0) || !(3.0 * interpolation.delta < 0.5)) {
+    return bad("interpolation.delta", "must be in (0, 1/6)");
+  }
+  if (!(interpolation.max_condition > 1.0)) return bad("interpolation.max_condition", "must be > 1");
+  if (Result<bool> ok = validate(task.objective); !ok) return Error{where + ": " + ok.error().message};
+  for (const auto& [range, name] :
+       {std::pair{&task.bounds.interval, "bounds.interval"}, {&task.bounds.sigma, "bounds.sigma"}}) {
+    if (!(range->first >= 0.0) || !(range->first < range->second)) {
+      return bad(name, "minimum must be >= 0 and below maximum");
+    }
+  }
+  return true;
+}
+
 Result<Task> parse_task(std::string_view yaml_text, std::string_view source_name) {
   try {
     const YAML::Node root = YAML::Load(std::string(yaml_text));
-    return TaskReader(source_name).read(root);
+    Task task = TaskReader(source_name).read(root);
+    // The reader's checks name the line; this one holds what every Task must, however made.
+    if (Result<bool> valid = validate(task); !valid) return valid.error();
+    return task;
   } catch (const Failure& failure) {
     return Error{failure.message};
   } catch (const YAML::ParserException& error) {

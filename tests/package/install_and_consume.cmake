@@ -34,7 +34,8 @@ step("configure consumer" ${CMAKE_COMMAND} -S "${CONSUMER_SOURCE_DIR}" -B "${WOR
   -DCMAKE_BUILD_TYPE=${CONSUMER_BUILD_TYPE} "-DCMAKE_CXX_FLAGS=${CONSUMER_CXX_FLAGS}")
 step("build consumer" ${CMAKE_COMMAND} --build "${WORK_DIR}/build" -j2)
 step("run consumer" "${WORK_DIR}/build/consumer")
-if(NOT step_output MATCHES "q\\(T\\) = 55 35\n" OR NOT step_output MATCHES "blob check: bad_magic")
+if(NOT step_output MATCHES "q\\(T\\) = 55 35\n" OR NOT step_output MATCHES "verified blob: [1-9][0-9]* bytes, safe to run\n"
+   OR NOT step_output MATCHES "blob check: bad_magic")
   message(FATAL_ERROR "consumer printed something unexpected:\n${step_output}")
 endif()
 message(STATUS "consumer: ${step_output}")

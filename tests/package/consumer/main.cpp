@@ -1,13 +1,13 @@
-// Uses both installed libraries: the planner interpolates a two-joint task read from
-// text (so yaml-cpp, a private dependency of the static planner, must link), and the
-// firmware's blob parser rejects bytes that are not a blob.
+// Uses every installed library through its umbrella header: the planner interpolates a
+// two-joint task read from text (so yaml-cpp, a private dependency of the static
+// planner, must link), export turns it into a verified float blob in memory in one call,
+// and the firmware's blob parser rejects bytes that are not a blob.
 #include <cstddef>
 #include <cstdio>
 
-#include <mqrbf/blob.hpp>
-#include <mqrbf/planner/sampling.hpp>
-#include <mqrbf/planner/task.hpp>
-#include <mqrbf/planner/trajectory.hpp>
+#include <mqrbf/export.hpp>
+#include <mqrbf/firmware.hpp>
+#include <mqrbf/planner.hpp>
 
 int main() {
   namespace planner = mqrbf::planner;
@@ -16,7 +16,8 @@ int main() {
       "joints: [a, b]\n"
       "waypoints: [[0, 0], [30, 60], [55, 35]]\n"
       "intervals: [2, 2]\n"
-      "sigma: 1\n",
+      "sigma: 1\n"
+      "limits: {velocity: [500, 500], acceleration: [2000, 2000], jerk: [10000, 10000]}\n",
       "consumer.yaml");
   if (!task) {
     std::printf("task: %s\n", task.error().message.c_str());
@@ -32,6 +33,15 @@ int main() {
   const double t = trajectory->duration();
   std::printf("samples: %d\nq(T) = %.6g %.6g\n", samples->count(), trajectory->derivative(0, 0, t),
               trajectory->derivative(1, 0, t));
+
+  const planner::Result<planner::VerifiedBlob> blob =
+      planner::verified_blob(*trajectory, planner::expectations_of(*task), {mqrbf::ScalarFormat::f32, 0});
+  if (!blob) {
+    std::printf("verified_blob: %s\n", blob.error().message.c_str());
+    return 1;
+  }
+  std::printf("verified blob: %zu bytes, %s\n", blob->bytes.size(),
+              blob->safety.safe() ? "safe to run" : blob->safety.first_failure().c_str());
 
   alignas(8) const std::byte not_a_blob[64] = {};
   mqrbf::BlobView view;

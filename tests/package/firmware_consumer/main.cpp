@@ -4,8 +4,7 @@
 #include <cstddef>
 #include <cstdio>
 
-#include <mqrbf/blob.hpp>
-#include <mqrbf/canopen/cia402.hpp>
+#include <mqrbf/firmware.hpp>  // the umbrella: must need nothing but the compiler
 
 int main() {
   alignas(8) const std::byte not_a_blob[64] = {};

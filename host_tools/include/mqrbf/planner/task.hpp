@@ -53,12 +53,21 @@ struct InterpolationSettings {
 };
 
 // What the planner minimises (Eq. 1): K_T·T + K_J·JM, or JM at a fixed T, or T alone.
+//   Objective::min_time()          the shortest T within the limits
+//   Objective::fixed_time(9.0971)  the least JM at T = 9.0971 s
+//   Objective::weighted(1.0, 0.01) K_T·T + K_J·JM
 struct Objective {
   enum class Mode { weighted, total_time, min_time };
   Mode mode = Mode::min_time;
   double time_weight = 1.0;  // K_T
   double jerk_weight = 0.0;  // K_J
   double total_time = 0.0;   // total_time mode
+
+  static Objective min_time() { return {}; }
+  static Objective fixed_time(double seconds) { return {Mode::total_time, 0.0, 1.0, seconds}; }
+  static Objective weighted(double time_weight, double jerk_weight) {
+    return {Mode::weighted, time_weight, jerk_weight, 0.0};
+  }
 };
 
 // Box bounds on the optimisation variables, in seconds, when the task gives them. By
@@ -92,6 +101,15 @@ struct Task {
 // planning stays a matter of seconds; a file beyond them is refused naming the limit.
 inline constexpr std::size_t kMaxTaskJoints = 64;
 inline constexpr std::size_t kMaxTaskWaypoints = 256;
+
+// Checks a task however it was made (a task file, or code): shapes agree (a waypoint
+// column, a limit, a σ per joint; an interval per segment), every number is finite and
+// in its range, the hard limits above hold. An Error (ErrorCode::bad_input) names the
+// field ("limits.jerk: expected 6 values, got 5"). load_task's tasks always pass;
+// interpolate(Task) and optimize call it before reading anything.
+Result<bool> validate(const Task& task);
+// The objective alone ("objective.total_time: must be a positive finite number of seconds").
+Result<bool> validate(const Objective& objective);
 
 // Reads and validates a task file. Every failure is one line naming the file, the key
 // (and line, where known) and what is wrong.
