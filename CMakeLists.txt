@@ -7,6 +7,13 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+# Two builds of the same sources (default and debug presets) run in every test run, on
+# two cores: ccache, where installed, keeps the second and every later one short.
+find_program(MQRBF_CCACHE ccache)
+if(MQRBF_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${MQRBF_CCACHE}")
+endif()
 include(Warnings)
 include(Sanitizers)
 
@@ -24,6 +31,7 @@ endif()
 
 option(MQRBF_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(MQRBF_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(MQRBF_BUILD_FUZZERS "Build the libFuzzer targets (clang, always with ASan and UBSan)" ON)
 
 # Every dependency is a Debian package (scripts/setup.sh installs them); nothing is
 # downloaded at build time.

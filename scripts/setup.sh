@@ -21,6 +21,7 @@ packages=(
   clang libclang-rt-14-dev                # libFuzzer for the blob parser's fuzz test (tests/fuzz)
   gnuplot-nox fonts-dejavu-core           # mqrbf plot and pareto --plot (pngcairo, svg)
   rt-tests                                # cyclictest, the reference beside bench/control_tick_bench
+  ccache                                  # the second build (sanitizers) of the same sources
 )
 
 missing=()

@@ -33,7 +33,9 @@ mqrbf_set_warnings(mqrbf_blob_cli_tests)
 gtest_discover_tests(mqrbf_blob_cli_tests DISCOVERY_TIMEOUT 60)
 
 # The parser's fuzz target (tests/fuzz), run by ctest for a bounded time.
-add_subdirectory(${PROJECT_SOURCE_DIR}/tests/fuzz ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+if(MQRBF_BUILD_FUZZERS)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/fuzz ${CMAKE_CURRENT_BINARY_DIR}/fuzz)
+endif()
 
 # The same fixed-point tests on the code path of a target without 128-bit integers
 # (a Cortex-M4): 64 × 64-bit products and 128/64 divisions from 32-bit pieces.
