@@ -28,7 +28,9 @@ add_executable(mqrbf
   cli/pareto_command.cpp
   cli/plan_command.cpp
   cli/progress.cpp
-  cli/report.cpp)
+  cli/report.cpp
+  cli/input_kind.cpp
+  cli/units.cpp)
 target_link_libraries(mqrbf PRIVATE mqrbf::planner CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(mqrbf PRIVATE MQRBF_VERSION="${PROJECT_VERSION}")
 mqrbf_set_warnings(mqrbf)

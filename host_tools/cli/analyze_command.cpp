@@ -24,7 +24,7 @@ struct AnalyzeOptions {
 };
 
 int run(const AnalyzeOptions& options) {
-  planner::Result<planner::Task> task = load_task_with_overrides(options.task_path, options.overrides);
+  planner::Result<planner::Task> task = load_task_with_overrides(options.task_path, options.overrides, "mqrbf analyze");
   if (!task) {
     return report_error(task.error().message, kExitBadInput);
   }

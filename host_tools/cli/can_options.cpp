@@ -2,12 +2,10 @@
 
 #include <algorithm>
 #include <charconv>
-#include <cmath>
 #include <cstdio>
 #include <string_view>
 
 #include "mqrbf/canopen/cob_id.hpp"
-#include "mqrbf/planner/text_format.hpp"
 
 namespace mqrbf::cli {
 namespace {
@@ -50,42 +48,6 @@ planner::Result<std::vector<std::uint8_t>> parse_nodes(const std::string& text, 
     return bad;
   }
   return nodes;
-}
-
-planner::Result<hal::Nanoseconds> parse_duration(const std::string& text, const std::string& flag) {
-  const planner::Error bad{flag + ": '" + text + "' is not a duration (e.g. 1ms, 500us, 2.5ms, 0.1s)"};
-  struct Unit {
-    std::string_view suffix;
-    double ns;
-  };
-  constexpr Unit units[] = {{"ns", 1.0}, {"us", 1e3}, {"ms", 1e6}, {"s", 1e9}};
-  for (const Unit& unit : units) {
-    if (text.size() <= unit.suffix.size() || !text.ends_with(unit.suffix)) {
-      continue;
-    }
-    const std::string_view number(text.data(), text.size() - unit.suffix.size());
-    double value = 0.0;
-    const auto [ptr, ec] = std::from_chars(number.data(), number.data() + number.size(), value);
-    if (ec != std::errc{} || ptr != number.data() + number.size() || !(value > 0.0) || !std::isfinite(value)) {
-      return bad;
-    }
-    const double ns = value * unit.ns;
-    if (ns > 1e15 || std::fabs(ns - std::round(ns)) > 1e-6 * ns) {
-      return planner::Error{flag + ": '" + text + "' is not a whole number of nanoseconds"};
-    }
-    return static_cast<hal::Nanoseconds>(std::llround(ns));
-  }
-  return bad;
-}
-
-std::string format_duration(hal::Nanoseconds ns) {
-  if (ns >= hal::kNanosecondsPerMillisecond) {
-    return planner::printf_string("%.3f ms", static_cast<double>(ns) / 1e6);
-  }
-  if (ns >= hal::kNanosecondsPerMicrosecond) {
-    return planner::printf_string("%.1f us", static_cast<double>(ns) / 1e3);
-  }
-  return planner::printf_string("%lld ns", static_cast<long long>(ns));
 }
 
 }  // namespace mqrbf::cli

@@ -33,6 +33,10 @@ Runner add_drive_sim_command(CLI::App& app);
 // Prints "mqrbf: <message>" as one line on stderr and returns the exit code.
 int report_error(const std::string& message, ExitCode code);
 
+// Before any work: kExitOk if -o PATH can be written ("" and "-" are stdout), else the
+// one-line error reported and kExitBadInput.
+int check_output(const std::string& path);
+
 // Writes text to stdout (path "" or "-") or whole to the file, never half of it;
 // returns the exit code.
 int write_output(const std::string& path, const std::string& text);

@@ -13,6 +13,7 @@
 #include "mqrbf/planner/text_format.hpp"
 #include "report.hpp"
 #include "task_options.hpp"
+#include "units.hpp"
 
 namespace mqrbf::cli {
 namespace {
@@ -20,7 +21,7 @@ namespace {
 struct CompareOptions {
   std::string task_path;
   TaskOverrides overrides;
-  double total_time = 0.0;
+  std::string total_time;  // a duration (units.hpp)
   bool json = false;
 };
 
@@ -66,15 +67,16 @@ std::string json(double total_time, const std::vector<planner::ComparisonRow>& r
 }
 
 int run(const CompareOptions& options) {
-  planner::Result<planner::Task> task = load_task_with_overrides(options.task_path, options.overrides);
+  const planner::Result<double> total_time = parse_seconds(options.total_time, "--total-time");
+  if (!total_time) return report_error(total_time.error().message, kExitBadInput);
+  planner::Result<planner::Task> task = load_task_with_overrides(options.task_path, options.overrides, "mqrbf compare");
   if (!task) return report_error(task.error().message, kExitBadInput);
   if (!task->limits) {
     return report_error(task->source + ": limits: missing; the comparison needs velocity, acceleration and jerk limits",
                         kExitBadInput);
   }
-  if (!(options.total_time > 0.0)) return report_error("--total-time: must be positive", kExitBadInput);
-  const std::vector<planner::ComparisonRow> rows = planner::compare_methods(*task, options.total_time);
-  std::cout << (options.json ? json(options.total_time, rows) : table(*task, options.total_time, rows));
+  const std::vector<planner::ComparisonRow> rows = planner::compare_methods(*task, *total_time);
+  std::cout << (options.json ? json(*total_time, rows) : table(*task, *total_time, rows));
   for (const planner::ComparisonRow& row : rows) {
     if (!row.metrics) return kExitRejected;
   }
@@ -90,7 +92,7 @@ Runner add_compare_command(CLI::App& app) {
   command->footer("Example:\n  mqrbf compare examples/puma560.yaml --total-time 9.0971");
   command->add_option("task", options->task_path, "Task file (YAML)")->required();
   add_task_override_options(*command, options->overrides);
-  command->add_option("--total-time", options->total_time, "The common total time T (seconds)")->required();
+  command->add_option("--total-time", options->total_time, "The common total time T, a duration (9.0971, 9.0971s)")->required();
   command->add_flag("--json", options->json, "Print one JSON object instead of the table");
   return [options] { return run(*options); };
 }

@@ -81,14 +81,11 @@ planner::Result<std::vector<std::int32_t>> parse_start_positions(const std::stri
   return out;
 }
 
-// "0", "100" (ms) or a duration such as "100ms", "0.5s": the initial 0x1017.
+// "0" (none, as CiA 301 powers up) or a duration such as "100ms", "0.5s": the initial
+// 0x1017. A bare "100" used to be milliseconds: refused with the hint (units.hpp).
 planner::Result<std::uint16_t> parse_heartbeat(const std::string& text) {
-  std::uint32_t ms = 0;
-  if (parse_u32(text, ms) && text.find_first_not_of("0123456789") == std::string::npos) {
-    if (ms > 0xFFFF) return planner::Error{"--heartbeat: " + text + " ms does not fit 0x1017 (at most 65535 ms)"};
-    return static_cast<std::uint16_t>(ms);
-  }
-  const planner::Result<hal::Nanoseconds> ns = parse_duration(text, "--heartbeat");
+  if (text == "0") return std::uint16_t{0};
+  const planner::Result<hal::Nanoseconds> ns = parse_duration(text, "--heartbeat", BareNumber::legacy_milliseconds);
   if (!ns) return ns.error();
   if (*ns % hal::kNanosecondsPerMillisecond != 0 || *ns / hal::kNanosecondsPerMillisecond > 0xFFFF) {
     return planner::Error{"--heartbeat: '" + text + "' is not a whole number of milliseconds up to 65535 (0x1017)"};
@@ -259,7 +256,7 @@ Runner add_drive_sim_command(CLI::App& app) {
   command->add_option("--start-position", options->start_position,
                       "Where each axis stands at power-up, counts: one value for all or a comma list per node")
       ->capture_default_str();
-  command->add_option("--heartbeat", options->heartbeat, "Initial heartbeat producer time 0x1017 (ms, or 100ms; 0: off)")
+  command->add_option("--heartbeat", options->heartbeat, "Initial heartbeat producer time 0x1017, a duration (100ms; 0: off)")
       ->capture_default_str();
   command->add_option("--servo-gain", options->servo_gain, "Position loop gain per SYNC, (0, 1]")->capture_default_str();
   command->add_flag("--no-strict-sync", options->no_strict_sync,

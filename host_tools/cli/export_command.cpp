@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -6,10 +8,12 @@
 
 #include "blob_report.hpp"
 #include "commands.hpp"
+#include "input_kind.hpp"
 #include "mqrbf/planner/export.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/ros_export.hpp"
 #include "mqrbf/planner/safety.hpp"
+#include "units.hpp"
 
 namespace mqrbf::cli {
 namespace {
@@ -22,11 +26,21 @@ struct ExportOptions {
   std::string output;
   double position_tolerance = 1e-3;
   double derivative_tolerance = 0.01;
-  double rate = 100.0;  // ros-yaml: points per second
+  std::string rate = "100Hz";  // ros-yaml: points per second
   std::vector<std::string> joint_names;  // ros-yaml: the robot's names for the plan's joints
 };
 
 int run(const ExportOptions& options) {
+  if (const int writable = check_output(options.output); writable != kExitOk) return writable;
+  // Without -o the file goes to stdout and what export says about it to stderr; a blob's
+  // bytes are not for a terminal.
+  const bool to_stdout = options.output.empty() || options.output == "-";
+  if (to_stdout && options.format == "blob" && ::isatty(STDOUT_FILENO) == 1) {
+    return report_error("-o: a blob is binary and stdout is a terminal; give -o FILE.mqt or redirect stdout",
+                        kExitBadInput);
+  }
+  std::ostream& said = to_stdout ? std::cerr : std::cout;
+  const std::string shown = to_stdout ? std::string("stdout") : options.output;
   const std::optional<planner::ScalarChoice> scalar = planner::parse_scalar(options.scalar);
   if (!scalar) {
     return report_error("--scalar: '" + options.scalar +
@@ -39,12 +53,14 @@ int run(const ExportOptions& options) {
       return report_error("--symbol: " + ok.error().message, kExitBadInput);
     }
   }
-  planner::Result<planner::Plan> plan = planner::load_plan(options.plan_path);
+  planner::Result<planner::Plan> plan = load_plan_for(options.plan_path, "mqrbf export");
   if (!plan) {
     return report_error(plan.error().message, kExitBadInput);
   }
   const std::string& source = options.plan_path;
   if (options.format == "ros-yaml") {  // sampled in double: no target number format to verify
+    const planner::Result<double> rate = parse_rate(options.rate, "--rate");
+    if (!rate) return report_error(rate.error().message, kExitBadInput);
     const planner::SafetyReport safety =
         planner::check_safety(plan->trajectory, {plan->limits, plan->waypoints, plan->boundary},
                               {options.position_tolerance, options.derivative_tolerance});
@@ -52,12 +68,10 @@ int run(const ExportOptions& options) {
       return report_error(source + ": not exported, not safe to run: " + safety.first_failure(), kExitRejected);
     }
     const planner::Result<std::string> yaml =
-        planner::ros_trajectory_yaml(plan->trajectory, options.rate, options.joint_names);
+        planner::ros_trajectory_yaml(plan->trajectory, *rate, options.joint_names);
     if (!yaml) return report_error(yaml.error().message, kExitBadInput);
-    if (const auto written = planner::write_file_atomically(options.output, *yaml); !written) {
-      return report_error(written.error().message, kExitBadInput);
-    }
-    std::cout << "wrote " << options.output << " (ros-yaml, trajectory_msgs/JointTrajectory at " << options.rate
+    if (const int written = write_output(options.output, *yaml); written != kExitOk) return written;
+    said << "wrote " << shown << " (ros-yaml, trajectory_msgs/JointTrajectory at " << *rate
               << " Hz, radians)\n";
     return kExitOk;
   }
@@ -110,14 +124,12 @@ int run(const ExportOptions& options) {
   } else {
     bytes.assign(reinterpret_cast<const char*>(blob->data()), blob->size());
   }
-  if (const auto written = planner::write_file_atomically(options.output, bytes); !written) {
-    return report_error(written.error().message, kExitBadInput);
-  }
+  if (const int written = write_output(options.output, bytes); written != kExitOk) return written;
   std::ostringstream out;
-  out << "wrote " << options.output << " (" << options.format << ", " << blob->size() << "-byte blob, "
+  out << "wrote " << shown << " (" << options.format << ", " << blob->size() << "-byte blob, "
       << planner::to_string(*scalar) << ")\n";
   print_verify_report(out, *report, view.units);
-  std::cout << out.str();
+  said << out.str();
   return kExitOk;
 }
 
@@ -136,7 +148,7 @@ Runner add_export_command(CLI::App& app) {
       ->check(CLI::IsMember({"blob", "header", "ros-yaml"}))
       ->capture_default_str();
   command->add_option("--scalar", options->scalar, "Number format: double, float, q<I>.<F>")->capture_default_str();
-  command->add_option("--rate", options->rate, "ros-yaml: points per second")->capture_default_str();
+  command->add_option("--rate", options->rate, "ros-yaml: points per second, a rate (100Hz, 1kHz)")->capture_default_str();
   command->add_option("--joint-names", options->joint_names,
                       "ros-yaml: the robot's joint names, one per joint in order (default: the plan's)")
       ->delimiter(',');
@@ -147,7 +159,7 @@ Runner add_export_command(CLI::App& app) {
   command->add_option("--derivative-tolerance", options->derivative_tolerance,
                       "Largest error of q', q'', q''' accepted, as a share of the limit")
       ->capture_default_str();
-  command->add_option("-o,--output", options->output, "Output file")->required();
+  command->add_option("-o,--output", options->output, "Output file (default: stdout; a blob not to a terminal)");
   return [options] { return run(*options); };
 }
 

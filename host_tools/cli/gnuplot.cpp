@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <system_error>
 #include <vector>
@@ -128,6 +129,21 @@ planner::Result<std::string> Gnuplot::write_data(const std::string& name, std::s
   return planner::escape::gnuplot_string(path.string());
 }
 
+namespace {
+
+// The figure to its path, or to stdout for "" and "-" (plot without -o).
+planner::Result<bool> deliver(const fs::path& path, const std::string& image) {
+  if (path.empty() || path == "-") {
+    std::cout.write(image.data(), static_cast<std::streamsize>(image.size()));
+    std::cout.flush();
+    if (!std::cout) return planner::Error{"stdout: cannot write the figure"};
+    return true;
+  }
+  return planner::write_file_atomically(path, image);
+}
+
+}  // namespace
+
 planner::Result<bool> Gnuplot::render(std::string_view script, const ImageTarget& target) {
   if (!directory_) return planner::Error{setup_error_};
   // gnuplot draws into the private directory; the figure then goes to the user's path
@@ -165,10 +181,10 @@ planner::Result<bool> Gnuplot::render(std::string_view script, const ImageTarget
     if (const std::size_t at = svg.find(placeholder); at != std::string::npos) {
       svg.replace(at, placeholder.size(),
                   "<title>" + planner::escape::xml_text(planner::escape::visible(target.title)) + "</title>");
-      return planner::write_file_atomically(target.path, svg);
+      return deliver(target.path, svg);
     }
   }
-  return planner::write_file_atomically(target.path, read_text(temporary));
+  return deliver(target.path, read_text(temporary));
 }
 
 }  // namespace mqrbf::cli

@@ -5,6 +5,7 @@
 
 #include "blob_report.hpp"
 #include "commands.hpp"
+#include "input_kind.hpp"
 #include "mqrbf/planner/escape.hpp"
 #include "mqrbf/planner/export.hpp"
 #include "mqrbf/planner/task.hpp"
@@ -18,7 +19,7 @@ using planner::printf_string;
 const char* form_name(BasisForm form) { return form == BasisForm::paper ? "paper" : "hermite"; }
 
 int run(const std::string& path) {
-  const planner::Result<std::vector<std::byte>> bytes = planner::read_binary_file(path);
+  const planner::Result<std::vector<std::byte>> bytes = read_input(path, {InputKind::blob}, "mqrbf inspect");
   if (!bytes) {
     return report_error(bytes.error().message, kExitBadInput);
   }

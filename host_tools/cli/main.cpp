@@ -20,6 +20,18 @@ std::vector<std::string> flags_of(const CLI::App& command) {
   return flags;
 }
 
+// Every default shown one way, at the end of its description: "(default: 1ms)". CLI11
+// would print "TEXT=1ms", "FLOAT=[1000] ..." or nothing, depending on how it was given.
+void show_defaults_in_descriptions(CLI::App& command) {
+  for (CLI::Option* option : command.get_options()) {
+    std::string value = option->get_default_str();
+    if (value.empty()) continue;
+    if (value.size() > 1 && value.front() == '[' && value.back() == ']') value = value.substr(1, value.size() - 2);
+    option->description(option->get_description() + " (default: " + value + ")");
+    option->default_str("");
+  }
+}
+
 std::string suggestion(std::string_view word, const std::vector<std::string>& names) {
   const std::vector<std::string_view> candidates(names.begin(), names.end());
   return mqrbf::planner::did_you_mean(word, candidates);
@@ -61,7 +73,12 @@ int main(int argc, char** argv) {
   CLI::App app{"mqrbf: smooth, jerk-limited joint trajectories from multiquadric radial basis functions"};
   app.set_version_flag("--version", MQRBF_VERSION);
   app.require_subcommand(1);
-  app.footer("Exit status: 0 ok, 1 no acceptable trajectory, 2 bad input.");
+  app.footer(
+      "Exit status: 0 ok; 1 valid input but no acceptable result (infeasible, not safe to run, refused);\n"
+      "2 bad input (file, field, flag); run only: 3 stopped by a fault (controlled stop) or ended off\n"
+      "target, 4 the drives did not start (nothing moved).\n"
+      "Durations take a unit (1ms, 250us, 0.001s; a bare number is seconds), rates Hz or kHz (a bare\n"
+      "number is Hz). mqrbf COMMAND --help says more.");
 
   std::map<const CLI::App*, Runner> runners;
   const auto add = [&](Runner runner) { runners.emplace(app.get_subcommands({}).back(), std::move(runner)); };
@@ -77,7 +94,10 @@ int main(int argc, char** argv) {
   add(add_run_command(app));
   add(add_drive_sim_command(app));
 
-  for (CLI::App* command : app.get_subcommands({})) command->allow_extras();
+  for (CLI::App* command : app.get_subcommands({})) {
+    command->allow_extras();
+    show_defaults_in_descriptions(*command);
+  }
   if (const std::vector<std::string> commands = commands_of(app);
       argc > 1 && argv[1][0] != '-' && std::find(commands.begin(), commands.end(), argv[1]) == commands.end()) {
     return report_error(unknown_command(argv[1], app), kExitBadInput);
@@ -103,6 +123,14 @@ namespace mqrbf::cli {
 int report_error(const std::string& message, ExitCode code) {
   std::cerr << "mqrbf: " << message << std::endl;
   return code;
+}
+
+int check_output(const std::string& path) {
+  if (path.empty() || path == "-") return kExitOk;
+  if (const auto writable = planner::check_output_path(path); !writable) {
+    return report_error(writable.error().message, kExitBadInput);
+  }
+  return kExitOk;
 }
 
 int write_output(const std::string& path, const std::string& text) {

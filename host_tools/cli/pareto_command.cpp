@@ -25,7 +25,11 @@ struct ParetoCommandOptions {
 };
 
 int run(ParetoCommandOptions& options) {
-  planner::Result<planner::Task> task = load_task_with_overrides(options.task_path, options.overrides);
+  // Both outputs before the long run: a typo in a path costs no NSGA-II.
+  for (const std::string* path : {&options.output, &options.plot}) {
+    if (const int writable = check_output(*path); writable != kExitOk) return writable;
+  }
+  planner::Result<planner::Task> task = load_task_with_overrides(options.task_path, options.overrides, "mqrbf pareto");
   if (!task) {
     return report_error(task.error().message, kExitBadInput);
   }
@@ -79,8 +83,8 @@ Runner add_pareto_command(CLI::App& app) {
       "  mqrbf plan examples/puma560.yaml --front front.csv --front-time 10 -o plan.json");
   command->add_option("task", options->task_path, "Task file (YAML)")->required();
   add_task_override_options(*command, options->overrides);
-  command->add_option("--population", options->pareto.population, "Population size (a multiple of 4)");
-  command->add_option("--generations", options->pareto.generations, "Generations")->check(CLI::PositiveNumber);
+  command->add_option("--population", options->pareto.population, "Population size (a multiple of 4)")->capture_default_str();
+  command->add_option("--generations", options->pareto.generations, "Generations")->check(CLI::PositiveNumber)->capture_default_str();
   command->add_option("--seed", options->pareto.seed, "Random seed (fixed by default: runs repeat)");
   command->add_option("--mutation-probability", options->mutation_probability, "Default 1/number of variables")
       ->check(CLI::Range(0.0, 1.0));

@@ -1,8 +1,11 @@
+#include <unistd.h>
+
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "input_kind.hpp"
 #include "figures.hpp"
 #include "gnuplot.hpp"
 #include "mqrbf/planner/plan_file.hpp"
@@ -19,16 +22,24 @@ struct PlotOptions {
 
 int run(const PlotOptions& options) {
   // Flags first: a bad one is reported before any file is read.
-  const planner::Result<ImageFormat> format = image_format_of(options.output, "-o");
+  // Without -o: a PNG on stdout, not on a terminal.
+  const bool to_stdout = options.output.empty() || options.output == "-";
+  if (to_stdout && ::isatty(STDOUT_FILENO) == 1) {
+    return report_error("-o: an image is binary and stdout is a terminal; give -o FILE.png|.svg or redirect stdout",
+                        kExitBadInput);
+  }
+  const planner::Result<ImageFormat> format =
+      to_stdout ? planner::Result<ImageFormat>{ImageFormat::png} : image_format_of(options.output, "-o");
   if (!format) return report_error(format.error().message, kExitBadInput);
   const planner::Result<ImageSize> size = parse_image_size(options.size, "--size");
   if (!size) return report_error(size.error().message, kExitBadInput);
+  if (const int writable = check_output(options.output); writable != kExitOk) return writable;
 
   std::vector<LabeledPlan> plans;
   std::vector<std::string> paths{options.plan_path};
   paths.insert(paths.end(), options.compare.begin(), options.compare.end());
   for (const std::string& path : paths) {
-    planner::Result<planner::Plan> plan = planner::load_plan(path);
+    planner::Result<planner::Plan> plan = load_plan_for(path, path == options.plan_path ? "mqrbf plot" : "mqrbf plot --compare");
     if (!plan) return report_error(plan.error().message, kExitBadInput);
     plans.push_back({path, std::move(plan).value()});
   }
@@ -54,8 +65,8 @@ Runner add_plot_command(CLI::App& app) {
       "  mqrbf plot puma.plan.json --compare puma-min-time.plan.json -o compare.svg --size 1600,1800");
   command->add_option("plan", options->plan_path, "PLAN.json")->required();
   command->add_option("--compare", options->compare, "Further PLAN.json files drawn over the first")->take_all();
-  command->add_option("-o,--output", options->output, "Output image: .png or .svg")->required();
-  command->add_option("--size", options->size, "Image size WIDTH,HEIGHT in pixels (default 1200,1500)");
+  command->add_option("-o,--output", options->output, "Output image: .png or .svg (default: a PNG on stdout, not to a terminal)");
+  command->add_option("--size", options->size, "Image size WIDTH,HEIGHT in pixels")->capture_default_str();
   return [options] { return run(*options); };
 }
 

@@ -18,6 +18,7 @@
 #include "blob_report.hpp"
 #include "can_options.hpp"
 #include "commands.hpp"
+#include "input_kind.hpp"
 #include "mqrbf/blob.hpp"
 #include "mqrbf/bus_load.hpp"
 #include "mqrbf/control_loop.hpp"
@@ -61,7 +62,7 @@ struct RunOptions {
   std::uint32_t hold_ticks = 100;
   std::uint32_t max_missed = 10;
   bool approach = false;
-  bool realtime = true;
+  bool no_realtime = false;  // a plain flag: CLI11 shows "!--no-realtime" as "--no-realtime{false}"
   // Which of the flags were given: they override the bus file.
   CLI::App* command = nullptr;
   bool was_given(const std::string& flag) const { return command->count(flag) > 0; }
@@ -528,7 +529,7 @@ int run_with(const RunOptions& options, const BlobView& view, planner::BlobEvalu
 
   const hal::linux_host::RealtimeRequest request;
   std::string realtime = "not requested (--no-realtime)";
-  if (options.realtime) {
+  if (!options.no_realtime) {
     realtime = hal::linux_host::describe(hal::linux_host::request_realtime(request), request);
   }
   g_loop = &loop;
@@ -566,7 +567,7 @@ int run_with(const RunOptions& options, const BlobView& view, planner::BlobEvalu
 
 int run(const RunOptions& options) {
   // The blob is checked in full before anything touches the bus: a bad CRC never starts the loop.
-  const planner::Result<std::vector<std::byte>> bytes = planner::read_binary_file(options.blob_path);
+  const planner::Result<std::vector<std::byte>> bytes = read_input(options.blob_path, {InputKind::blob}, "mqrbf run");
   if (!bytes) return report_error(bytes.error().message, kExitBadInput);
   BlobView view;
   if (const Status status = parse_blob(*bytes, view); !status.ok()) {
@@ -599,7 +600,7 @@ Runner add_run_command(CLI::App& app) {
   command->add_option("blob", options->blob_path, "Trajectory blob (.mqt): float, double or fixed point")->required();
   command->add_option("--bus", options->bus_path, "Bus configuration (YAML, docs/bus-config.md)");
   command->add_option("--iface", options->iface, "SocketCAN interface")->capture_default_str();
-  command->add_option("--period", options->period, "Loop period (1ms, 500us, …)")->capture_default_str();
+  command->add_option("--period", options->period, "Loop period, a duration (1ms, 500us)")->capture_default_str();
   command->add_option("--profile", options->profile, "PDO layout: cia402, cia402-ff or fd")->capture_default_str();
   command->add_option("--nodes", options->nodes, "Drive node-ids, joint 1 first (1-6, 1,3,5)")->capture_default_str();
   command->add_flag("--approach", options->approach,
@@ -625,7 +626,7 @@ Runner add_run_command(CLI::App& app) {
   command->add_option("--hold", options->hold_ticks, "Ticks of the end state after the trajectory")->capture_default_str();
   command->add_option("--max-missed-ticks", options->max_missed, "Ticks skipped in a row before a controlled stop")
       ->capture_default_str();
-  command->add_flag("!--no-realtime", options->realtime, "Do not ask for SCHED_FIFO and mlockall");
+  command->add_flag("--no-realtime", options->no_realtime, "Do not ask for SCHED_FIFO and mlockall");
   return [options] { return run(*options); };
 }
 

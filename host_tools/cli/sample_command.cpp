@@ -6,22 +6,24 @@
 
 #include "blob_report.hpp"
 #include "commands.hpp"
+#include "input_kind.hpp"
 #include "mqrbf/blob.hpp"
 #include "mqrbf/planner/export.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 #include "mqrbf/planner/sampling.hpp"
+#include "units.hpp"
 
 namespace mqrbf::cli {
 namespace {
 
 struct SampleOptions {
   std::string input;
-  double rate = 1000.0;
+  std::string rate = "1kHz";
   std::string output;
 };
 
-planner::Result<planner::Samples> sample_file(const SampleOptions& options) {
-  const planner::Result<std::vector<std::byte>> file = planner::read_binary_file(options.input);
+planner::Result<planner::Samples> sample_file(const SampleOptions& options, double rate) {
+  const planner::Result<std::vector<std::byte>> file = read_input(options.input, {InputKind::plan, InputKind::blob}, "mqrbf sample");
   if (!file) return file.error();
   const std::span<const std::byte> bytes(*file);
   if (looks_like_blob(bytes)) {
@@ -29,7 +31,7 @@ planner::Result<planner::Samples> sample_file(const SampleOptions& options) {
     if (const Status status = parse_blob(bytes, view); !status.ok()) {
       return planner::Error{invalid_blob_message(options.input, status)};
     }
-    planner::Result<planner::Samples> samples = planner::sample(view, options.rate);
+    planner::Result<planner::Samples> samples = planner::sample(view, rate);
     if (!samples && samples.error().message.rfind("--rate", 0) != 0) {
       return planner::Error{options.input + ": " + samples.error().message};
     }
@@ -38,11 +40,14 @@ planner::Result<planner::Samples> sample_file(const SampleOptions& options) {
   const planner::Result<planner::Plan> plan =
       planner::parse_plan(std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()), options.input);
   if (!plan) return plan.error();
-  return planner::sample(plan->trajectory, options.rate);
+  return planner::sample(plan->trajectory, rate);
 }
 
 int run(const SampleOptions& options) {
-  const planner::Result<planner::Samples> samples = sample_file(options);
+  if (const int writable = check_output(options.output); writable != kExitOk) return writable;
+  const planner::Result<double> rate = parse_rate(options.rate, "--rate");
+  if (!rate) return report_error(rate.error().message, kExitBadInput);
+  const planner::Result<planner::Samples> samples = sample_file(options, *rate);
   if (!samples) {
     return report_error(samples.error().message, kExitBadInput);
   }
@@ -62,10 +67,10 @@ Runner add_sample_command(CLI::App& app) {
       "or fixed point q3.28 … q23.8 and q7.56 … q47.16 in steps of 4), at a period of whole\n"
       "nanoseconds, as the controller runs it.\n"
       "Examples:\n"
-      "  mqrbf sample puma.plan.json --rate 1000 -o puma.csv\n"
+      "  mqrbf sample puma.plan.json --rate 1kHz -o puma.csv\n"
       "  mqrbf sample puma.mqt --rate 500");
   command->add_option("input", options->input, "PLAN.json or trajectory blob")->required();
-  command->add_option("--rate", options->rate, "Samples per second (default 1000)");
+  command->add_option("--rate", options->rate, "Samples per second, a rate (500Hz, 1kHz)")->capture_default_str();
   command->add_option("-o,--output", options->output, "Output CSV (default: stdout)");
   return [options] { return run(*options); };
 }

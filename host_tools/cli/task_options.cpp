@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "input_kind.hpp"
+
 namespace mqrbf::cli {
 namespace {
 
@@ -55,8 +57,9 @@ void add_task_override_options(CLI::App& command, TaskOverrides& overrides) {
   command.add_option("--delta", overrides.delta, "Paper form: virtual-centre spacing (Eq. 21)");
 }
 
-planner::Result<planner::Task> load_task_with_overrides(const std::string& path, const TaskOverrides& overrides) {
-  planner::Result<planner::Task> task = planner::load_task(path);
+planner::Result<planner::Task> load_task_with_overrides(const std::string& path, const TaskOverrides& overrides,
+                                                        std::string_view command) {
+  planner::Result<planner::Task> task = load_task_for(path, command);
   if (task) {
     if (const auto problem = apply(overrides, *task)) {
       return planner::Error{*problem};

@@ -3,6 +3,7 @@
 
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -23,6 +24,8 @@ struct TaskOverrides {
 void add_task_override_options(CLI::App& command, TaskOverrides& overrides);
 
 // Loads the task and applies the overrides, checked as strictly as the file itself.
-planner::Result<planner::Task> load_task_with_overrides(const std::string& path, const TaskOverrides& overrides);
+// `command` names the command in the message for a file of another kind (input_kind.hpp).
+planner::Result<planner::Task> load_task_with_overrides(const std::string& path, const TaskOverrides& overrides,
+                                                        std::string_view command);
 
 }  // namespace mqrbf::cli

@@ -7,6 +7,7 @@
 
 #include "blob_report.hpp"
 #include "commands.hpp"
+#include "input_kind.hpp"
 #include "mqrbf/planner/escape.hpp"
 #include "mqrbf/planner/export.hpp"
 #include "mqrbf/planner/optimize.hpp"
@@ -15,6 +16,7 @@
 #include "mqrbf/planner/sampling.hpp"
 #include "mqrbf/planner/text_format.hpp"
 #include "progress.hpp"
+#include "units.hpp"
 
 namespace mqrbf::cli {
 namespace {
@@ -26,7 +28,7 @@ struct VerifyCommandOptions {
   std::string task_path;   // --limits: what to check against instead of what the input carries
   std::string scalar;      // empty: a blob's own format; a plan is then checked in double only
   std::string plan_path;   // a blob's plan: the reference for its numeric error, and its waypoints
-  double period_ms = 1.0;
+  std::string period = "1ms";
   double position_tolerance = 1e-3;
   double derivative_tolerance = 0.01;
   bool quiet = false;
@@ -76,7 +78,7 @@ std::optional<std::string> mismatch(const planner::Task& task, const planner::Tr
 // Loads the input (and --plan) into a Subject, or returns the one-line error.
 planner::Result<Subject> load_subject(const VerifyCommandOptions& options,
                                       const std::optional<planner::ScalarChoice>& scalar) {
-  planner::Result<std::vector<std::byte>> bytes = planner::read_binary_file(options.input);
+  planner::Result<std::vector<std::byte>> bytes = read_input(options.input, {InputKind::plan, InputKind::blob}, "mqrbf verify");
   if (!bytes) return bytes.error();
   Subject subject;
   bool names_known = true;
@@ -92,7 +94,7 @@ planner::Result<Subject> load_subject(const VerifyCommandOptions& options,
     subject.reference_name = "its own numbers in double";
     names_known = false;
     if (!options.plan_path.empty()) {
-      planner::Result<planner::Plan> plan = planner::load_plan(options.plan_path);
+      planner::Result<planner::Plan> plan = load_plan_for(options.plan_path, "mqrbf verify --plan");
       if (!plan) return plan.error();
       if (plan->trajectory.units != subject.trajectory.units) {
         return planner::Error{options.plan_path + ": units: the plan is in " +
@@ -144,7 +146,7 @@ planner::Result<Subject> load_subject(const VerifyCommandOptions& options,
     subject.trajectory = std::move(plan->trajectory);
   }
   if (!options.task_path.empty()) {
-    planner::Result<planner::Task> task = planner::load_task(options.task_path);
+    planner::Result<planner::Task> task = load_task_for(options.task_path, "mqrbf verify --limits");
     if (!task) return task.error();
     if (std::optional<std::string> error = mismatch(*task, subject.trajectory, names_known)) {
       return planner::Error{*error};
@@ -289,11 +291,11 @@ int run(const VerifyCommandOptions& options) {
                           kExitBadInput);
     }
   }
-  // Above 10⁶ ms the period would be longer than any blob (kMaxBlobDurationNs) and its
-  // nanoseconds could overflow.
-  if (!(options.period_ms * 1e6 >= 1.0) || !(options.period_ms <= 1e9)) {
-    return report_error("--period: must be 1e-6 ms to 1e9 ms", kExitBadInput);
-  }
+  // parse_duration's 10^6 s cap: longer than any blob (kMaxBlobDurationNs), and its
+  // nanoseconds cannot overflow.
+  const planner::Result<hal::Nanoseconds> period =
+      parse_duration(options.period, "--period", BareNumber::legacy_milliseconds);
+  if (!period) return report_error(period.error().message, kExitBadInput);
   if (!(options.position_tolerance > 0.0) || !(options.derivative_tolerance > 0.0)) {
     return report_error("--position-tolerance, --derivative-tolerance: must be positive", kExitBadInput);
   }
@@ -318,7 +320,7 @@ int run(const VerifyCommandOptions& options) {
       return report_error(invalid_blob_message(options.input, status), kExitBadInput);
     }
     planner::VerifyOptions verify_options;
-    verify_options.period_ns = static_cast<std::int64_t>(options.period_ms * 1e6 + 0.5);
+    verify_options.period_ns = *period;
     verify_options.position_tolerance = options.position_tolerance;
     verify_options.derivative_tolerance = options.derivative_tolerance;
     Progress progress("verify", options.quiet);
@@ -382,7 +384,7 @@ Runner add_verify_command(CLI::App& app) {
                       "Number format to evaluate in (default: a blob's own; a plan: none, double only)");
   command->add_option("--plan", options->plan_path,
                       "With a blob: the plan it came from (reference for the numeric error, waypoints)");
-  command->add_option("--period", options->period_ms, "Control grid step in ms")->capture_default_str();
+  command->add_option("--period", options->period, "Control grid step, a duration (500us, 1ms)")->capture_default_str();
   command->add_option("--position-tolerance", options->position_tolerance,
                       "Waypoint residual and position error, in the plan's unit")
       ->capture_default_str();

@@ -141,21 +141,29 @@ Result<std::vector<std::byte>> read_input_bytes(const std::filesystem::path& pat
   return bytes;
 }
 
-Result<bool> write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
-  const std::string shown = path_for_message(path);
-  const auto failure = [&shown](const std::string& why) { return Error{shown + ": cannot write file (" + why + ")"}; };
+namespace {
+
+// Where write_file_atomically puts the bytes: straight into a character device or FIFO,
+// or a temporary file beside the target that is then renamed over it.
+struct OutputTarget {
+  bool direct = false;
   std::filesystem::path target;
-  mode_t mode = creation_mode();
+  mode_t mode = 0;
+  std::filesystem::path directory() const { return target.has_parent_path() ? target.parent_path() : "."; }
+};
+
+Result<OutputTarget> output_target(const std::filesystem::path& path, const std::string& shown) {
+  const auto failure = [&shown](const std::string& why) { return Error{shown + ": cannot write file (" + why + ")"}; };
+  OutputTarget out;
+  out.mode = creation_mode();
   struct stat info {};
   if (::stat(path.c_str(), &info) == 0) {
     if (S_ISCHR(info.st_mode) || S_ISFIFO(info.st_mode)) {
       // Nothing to replace: the bytes go where the user pointed (a pipe, a terminal,
       // /dev/stdout, whose /proc/self/fd link names no file that could be renamed).
-      Descriptor out(::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY));
-      if (out.get() < 0) return failure(errno_text(errno));
-      if (!write_all(out.get(), contents)) return failure(errno_text(errno));
-      if (out.close() != 0) return failure(errno_text(errno));
-      return true;
+      out.direct = true;
+      out.target = path;
+      return out;
     }
     if (!S_ISREG(info.st_mode)) {
       return Error{shown + ": is " + std::string(kind_of(info.st_mode)) + "; refusing to write over it"};
@@ -163,19 +171,54 @@ Result<bool> write_file_atomically(const std::filesystem::path& path, std::strin
     // The file itself, through any symlinks: it is replaced, the links stay links.
     char* real = ::realpath(path.c_str(), nullptr);
     if (real == nullptr) return failure(errno_text(errno));
-    target = real;
+    out.target = real;
     std::free(real);
-    mode = info.st_mode & 07777;
+    out.mode = info.st_mode & 07777;
   } else if (errno == ENOENT) {
     // A new file, or a symlink whose target is yet to be created.
     Result<std::filesystem::path> resolved = resolve_links(path);
     if (!resolved) return resolved.error();
-    target = *resolved;
+    out.target = *resolved;
   } else {
     return failure(errno_text(errno));
   }
+  return out;
+}
 
-  const std::filesystem::path directory = target.has_parent_path() ? target.parent_path() : ".";
+}  // namespace
+
+Result<bool> check_output_path(const std::filesystem::path& path) {
+  const std::string shown = path_for_message(path);
+  const Result<OutputTarget> out = output_target(path, shown);
+  if (!out) return out.error();
+  // What the write will need: the device or FIFO writable, or a directory to create the
+  // temporary file in and rename it.
+  const std::filesystem::path& probe = out->direct ? out->target : out->directory();
+  struct stat info {};
+  if (!out->direct && ::stat(probe.c_str(), &info) == 0 && !S_ISDIR(info.st_mode)) {
+    return Error{shown + ": cannot write file (" + errno_text(ENOTDIR) + ")"};
+  }
+  if (::access(probe.c_str(), out->direct ? W_OK : W_OK | X_OK) != 0) {
+    return Error{shown + ": cannot write file (" + errno_text(errno) + ")"};
+  }
+  return true;
+}
+
+Result<bool> write_file_atomically(const std::filesystem::path& path, std::string_view contents) {
+  const std::string shown = path_for_message(path);
+  const auto failure = [&shown](const std::string& why) { return Error{shown + ": cannot write file (" + why + ")"}; };
+  const Result<OutputTarget> resolved = output_target(path, shown);
+  if (!resolved) return resolved.error();
+  if (resolved->direct) {
+    Descriptor out(::open(path.c_str(), O_WRONLY | O_CLOEXEC | O_NOCTTY));
+    if (out.get() < 0) return failure(errno_text(errno));
+    if (!write_all(out.get(), contents)) return failure(errno_text(errno));
+    if (out.close() != 0) return failure(errno_text(errno));
+    return true;
+  }
+  const std::filesystem::path& target = resolved->target;
+  const mode_t mode = resolved->mode;
+  const std::filesystem::path directory = resolved->directory();
   std::string temporary = (directory / ("." + target.filename().string() + ".XXXXXX")).string();
   Descriptor out(::mkostemp(temporary.data(), O_CLOEXEC));
   if (out.get() < 0) return failure(errno_text(errno));

@@ -1,6 +1,6 @@
 # What a user sees: sampling, plots, the ROS 2 YAML, the C++ API example, and user text
 # escaped for every language it reaches.
-add_executable(mqrbf_ux_tests bad_input_test.cpp escape_test.cpp figures_test.cpp hostile_text_test.cpp progress_test.cpp
+add_executable(mqrbf_ux_tests bad_input_test.cpp convention_test.cpp escape_test.cpp figures_test.cpp hostile_text_test.cpp progress_test.cpp
   sampling_test.cpp ux_cli_test.cpp)
 target_link_libraries(mqrbf_ux_tests PRIVATE mqrbf::planner mqrbf::export yaml-cpp nlohmann_json::nlohmann_json GTest::gtest_main)
 target_include_directories(mqrbf_ux_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # test_support.hpp

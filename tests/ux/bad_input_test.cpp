@@ -393,7 +393,7 @@ TEST_F(BadInput, AGridTooLongToVerifyIsRefusedNotRunForHours) {
   c.duration_ns = mqrbf::kMaxBlobDurationNs;
   write_bytes("long.mqt", *encode_blob(c));
   expect_refused(run("verify long.mqt -q"), 2, "long.mqt", "at most 2097152 are verified");
-  expect_refused(run("verify " + plan().string() + " --period 1e19"), 2, "--period", "must be 1e-6 ms to 1e9 ms");
+  expect_refused(run("verify " + plan().string() + " --period 1e19s"), 2, "--period", "is longer than 10^6 s");
 }
 
 TEST_F(BadInput, AnEvaluationThatIsNotFiniteOnTheGridIsNotSafe) {

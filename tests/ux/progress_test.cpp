@@ -109,7 +109,7 @@ TEST_F(ProgressBar, VerifysBarFitsAndItsReportStartsALine) {
             0);
   // A 0.1 ms grid in 64-bit fixed point: long enough to draw.
   const Outcome r = on_terminal("stty cols 50;", "verify " + (dir_ / "puma.plan.json").string() +
-                                                      " --scalar q31.32 --period 0.1");
+                                                      " --scalar q31.32 --period 0.1ms");
   ASSERT_EQ(r.status, 0) << r.out;
   expect_bars_fit(r, 50, "verify");
   // The report's first line starts on a line of its own, after the finished bar.

@@ -301,7 +301,6 @@ TEST_F(Ux, PlotBadInput) {
   expect_bad_input(run("plot " + plan().string() + " -o " + (dir_ / "out.jpg").string()), "-o");
   expect_bad_input(run("plot " + plan().string() + " -o " + png.string() + " --size 800"), "--size");
   expect_bad_input(run("plot " + plan().string() + " -o " + png.string() + " --size 10,10"), "--size");
-  expect_bad_input(run("plot " + plan().string()), "--output");
   expect_bad_input(run("plot " + plan().string() + " -o " + (dir_ / "no/such/dir/out.png").string()), "out.png");
   expect_no_output(png);
 }

@@ -322,7 +322,7 @@ TEST_F(Verify, BadInput) {
 TEST_F(Verify, ShowsProgressOnATerminalOnly) {
   // A 0.1 ms grid in 64-bit fixed point: long enough to draw. `script` gives it a terminal.
   const std::string command = std::string(MQRBF_TOOL) + " verify " + path("puma.plan.json") +
-                              " --scalar q31.32 --period 0.1";
+                              " --scalar q31.32 --period 0.1ms";
   const Outcome on_terminal = run_command("script -qec '" + command + " >/dev/null' /dev/null", dir_);
   EXPECT_EQ(on_terminal.status, 0) << on_terminal.out << on_terminal.err;
   EXPECT_NE(on_terminal.out.find("verify ["), std::string::npos) << on_terminal.out;

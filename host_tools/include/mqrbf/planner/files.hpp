@@ -42,6 +42,11 @@ Result<std::vector<std::byte>> read_input_bytes(const std::filesystem::path& pat
 // Writes the contents as described above; Error "PATH: cannot write ... (reason)".
 Result<bool> write_file_atomically(const std::filesystem::path& path, std::string_view contents);
 
+// Whether write_file_atomically could write there now (the directory exists and is
+// writable, the path is no directory...), with its error: checked before the work whose
+// result is to be written, so a typo in -o costs no optimisation.
+Result<bool> check_output_path(const std::filesystem::path& path);
+
 // A path as messages show it: as is when printable, else escape::for_message.
 std::string path_for_message(const std::filesystem::path& path);
 
