@@ -121,7 +121,11 @@ TEST_F(BlobCli, BadInputs) {
                         "--scalar: 'half'");
   EXPECT_FALSE(fs::exists(path("x.mqt")));
   expect_one_line_error(run("inspect " + path("missing.mqt")), 2, "cannot open");
-  expect_one_line_error(run("inspect " + path("hermite.plan.json")), 2, "invalid blob: bad_magic");
+  // A plan is recognised as one (input_kind.hpp); a file of no known kind gets the parser's verdict.
+  expect_one_line_error(run("inspect " + path("hermite.plan.json")), 2,
+                        "this is a PLAN.json; `mqrbf inspect` takes a trajectory blob");
+  std::ofstream(path("text.mqt")) << std::string(4096, 'x');  // long enough to reach the magic check
+  expect_one_line_error(run("inspect " + path("text.mqt")), 2, "invalid blob: bad_magic");
   ASSERT_EQ(run("export " + path("hermite.plan.json") + " -o " + path("good.mqt")).status, 0);
   expect_one_line_error(run("verify " + path("good.mqt") + " --scalar q1.2"), 2, "--scalar");
 }
