@@ -159,6 +159,12 @@ int run(const PlanOptions& options) {
     }
     if (const auto refused = refusal(*task, *trajectory, "--as-given")) return report_error(*refused, kExitRejected);
     plan = planner::make_plan(*task, std::move(trajectory).value());
+    if (!options.quiet) {
+      std::cerr << "mqrbf: --as-given: the task's intervals and sigma, no optimisation; T = "
+                << planner::significant(plan->metrics.duration, 8) << " s, JM = "
+                << planner::significant(plan->metrics.jerk_index, 8) << "\n";
+      print_binding_limit(*task, plan->trajectory);
+    }
   } else {
     if (!task->limits) {
       return report_error(task->source + ": limits: missing; planning needs velocity, acceleration and jerk limits",

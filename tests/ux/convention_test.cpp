@@ -182,6 +182,16 @@ TEST_F(Convention, PlanFromAFrontSaysWhichPointItTook) {
   EXPECT_NEAR(plan.at("solver").at("objective").get<double>(), std::stod(rows[nearest][1]), 1e-6 * std::stod(rows[nearest][1]));
 }
 
+TEST_F(Convention, PlanAsGivenSaysWhatItDid) {
+  const Outcome r = run("plan " + link_task() + " --as-given");
+  ASSERT_EQ(r.status, 0) << r.err;
+  // The task's own intervals: 4 x 2 s (tests/target/single_link_limits.yaml).
+  EXPECT_EQ(r.err.rfind("mqrbf: --as-given: the task's intervals and sigma, no optimisation; T = 8 s, JM = ", 0), 0u)
+      << r.err;
+  EXPECT_NE(r.err.find("mqrbf: binding limit: 'q' "), std::string::npos) << r.err;
+  EXPECT_TRUE(run("plan " + link_task() + " --as-given -q").err.empty());
+}
+
 TEST_F(Convention, InfeasibleAtAFixedTimeSaysTheShortestFeasibleOne) {
   const Outcome r = run("plan " + link_task() + " --total-time 1 --starts 1");
   EXPECT_EQ(r.status, 1) << r.err;
