@@ -82,10 +82,10 @@ planner::Result<std::vector<std::int32_t>> parse_start_positions(const std::stri
 }
 
 // "0" (none, as CiA 301 powers up) or a duration such as "100ms", "0.5s": the initial
-// 0x1017. A bare "100" used to be milliseconds: refused with the hint (units.hpp).
+// 0x1017. A bare "100" (it used to be milliseconds) is refused with the hint (units.hpp).
 planner::Result<std::uint16_t> parse_heartbeat(const std::string& text) {
   if (text == "0") return std::uint16_t{0};
-  const planner::Result<hal::Nanoseconds> ns = parse_duration(text, "--heartbeat", BareNumber::legacy_milliseconds);
+  const planner::Result<hal::Nanoseconds> ns = parse_duration(text, "--heartbeat");
   if (!ns) return ns.error();
   if (*ns % hal::kNanosecondsPerMillisecond != 0 || *ns / hal::kNanosecondsPerMillisecond > 0xFFFF) {
     return planner::Error{"--heartbeat: '" + text + "' is not a whole number of milliseconds up to 65535 (0x1017)"};

@@ -77,8 +77,9 @@ int main(int argc, char** argv) {
       "Exit status: 0 ok; 1 valid input but no acceptable result (infeasible, not safe to run, refused);\n"
       "2 bad input (file, field, flag); run only: 3 stopped by a fault (controlled stop) or ended off\n"
       "target, 4 the drives did not start (nothing moved).\n"
-      "Durations take a unit (1ms, 250us, 0.001s; a bare number is seconds), rates Hz or kHz (a bare\n"
-      "number is Hz). mqrbf COMMAND --help says more.");
+      "Durations take a unit (1ms, 250us, 0.001s); times of the motion (--total-time) may be bare\n"
+      "seconds, periods and time-outs may not. Rates take Hz or kHz (a bare number is Hz).\n"
+      "mqrbf COMMAND --help says more.");
 
   std::map<const CLI::App*, Runner> runners;
   const auto add = [&](Runner runner) { runners.emplace(app.get_subcommands({}).back(), std::move(runner)); };

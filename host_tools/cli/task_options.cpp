@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "input_kind.hpp"
+#include "units.hpp"
 
 namespace mqrbf::cli {
 namespace {
@@ -39,10 +40,13 @@ std::optional<std::string> apply(const TaskOverrides& options, planner::Task& ta
       return "--intervals: expected " + std::to_string(expected) + " values (one per pair of waypoints), got " +
              std::to_string(options.intervals.size());
     }
-    for (double h : options.intervals) {
-      if (!(h > 0.0) || !std::isfinite(h)) return "--intervals: every interval must be positive and finite";
+    std::vector<double> intervals;
+    for (const std::string& text : options.intervals) {
+      const planner::Result<double> h = parse_seconds(text, "--intervals");
+      if (!h) return h.error().message;
+      intervals.push_back(*h);
     }
-    task.intervals = options.intervals;
+    task.intervals = std::move(intervals);
   }
   return std::nullopt;
 }
@@ -53,7 +57,7 @@ void add_task_override_options(CLI::App& command, TaskOverrides& overrides) {
   command.add_option("--form", overrides.form, "Formulation: paper or hermite (overrides the task)");
   command.add_option("--sigma", overrides.sigma, "Shape parameter: one value, or one per joint (comma-separated)")
       ->delimiter(',');
-  command.add_option("--intervals", overrides.intervals, "Time intervals h_1,...,h_{m-1} in seconds")->delimiter(',');
+  command.add_option("--intervals", overrides.intervals, "Time intervals h_1,...,h_{m-1}, durations (2,2.5 in seconds, or 2s,2500ms)")->delimiter(',');
   command.add_option("--delta", overrides.delta, "Paper form: virtual-centre spacing (Eq. 21)");
 }
 

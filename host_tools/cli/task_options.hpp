@@ -17,7 +17,7 @@ struct TaskOverrides {
   std::string kernel;
   std::string form;
   std::vector<double> sigma;
-  std::vector<double> intervals;
+  std::vector<std::string> intervals;  // durations (units.hpp): 2,2.5 or 2s,2500ms
   std::optional<double> delta;
 };
 

@@ -53,11 +53,12 @@ planner::Result<double> parse_seconds(const std::string& text, const std::string
   double seconds = 0.0;
   bool had_unit = false;
   if (!parse_quantity(text, kTimeUnits, 1.0, seconds, had_unit)) {
-    return planner::Error{flag + ": " + quoted(text) + " is not a duration (e.g. 1ms, 250us, 0.001s; a bare number is seconds)"};
+    return planner::Error{flag + ": " + quoted(text) + " is not a duration (e.g. 1ms, 250us, 0.001s" +
+                          (bare == BareNumber::seconds ? "; a bare number is seconds)" : ")")};
   }
-  if (!had_unit && bare == BareNumber::legacy_milliseconds && seconds != 0.0) {
-    return planner::Error{flag + ": " + quoted(text) + " has no unit; " + flag +
-                          " used to read a bare number as milliseconds: write " + text + "ms (or " + text + "s)"};
+  if (!had_unit && bare == BareNumber::refused) {
+    return planner::Error{flag + ": " + quoted(text) + " has no unit; write " + text + "ms or " + text +
+                          "s (a period or time-out carries its unit)"};
   }
   if (!(seconds > 0.0) || !std::isfinite(seconds)) {
     return planner::Error{flag + ": " + quoted(text) + ": must be a positive duration"};

@@ -294,7 +294,7 @@ int run(const VerifyCommandOptions& options) {
   // parse_duration's 10^6 s cap: longer than any blob (kMaxBlobDurationNs), and its
   // nanoseconds cannot overflow.
   const planner::Result<hal::Nanoseconds> period =
-      parse_duration(options.period, "--period", BareNumber::legacy_milliseconds);
+      parse_duration(options.period, "--period");
   if (!period) return report_error(period.error().message, kExitBadInput);
   if (!(options.position_tolerance > 0.0) || !(options.derivative_tolerance > 0.0)) {
     return report_error("--position-tolerance, --derivative-tolerance: must be positive", kExitBadInput);

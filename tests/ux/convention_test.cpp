@@ -67,19 +67,24 @@ TEST_F(Convention, EveryUnitOfADurationMeansTheSameGrid) {
   EXPECT_DOUBLE_EQ(verify_period(run("verify " + blob() + " -q --json")), 0.001);  // the default, 1ms
 }
 
-TEST_F(Convention, AnOldBareMillisecondPeriodIsRefusedNotReadAsSeconds) {
-  // verify --period 0.1 was 0.1 ms; read as 0.1 s it would check a grid 1000 times coarser.
-  expect_bad_input(run("verify " + blob() + " --period 0.1"), "--period: '0.1' has no unit");
-  expect_bad_input(run("verify " + blob() + " --period 0.1"), "write 0.1ms (or 0.1s)");
+TEST_F(Convention, APeriodOrTimeoutWithoutItsUnitIsRefusedNotGuessed) {
+  // verify --period 0.1 was 0.1 ms, run --period 1 was refused: read as seconds, either
+  // would be a grid or a controller a thousand times slower.
+  expect_bad_input(run("verify " + blob() + " --period 0.1"),
+                   "--period: '0.1' has no unit; write 0.1ms or 0.1s (a period or time-out carries its unit)");
+  expect_bad_input(run("run " + blob() + " --iface none --period 1"), "--period: '1' has no unit");
+  expect_bad_input(run("run " + blob() + " --iface none --startup-timeout 5"), "--startup-timeout: '5' has no unit");
   expect_bad_input(run("drive-sim --heartbeat 100 --iface none"), "--heartbeat: '100' has no unit");
+  expect_bad_input(run("drive-sim --idle-timeout 20 --iface none"), "--idle-timeout: '20' has no unit");
 }
 
 TEST_F(Convention, RunAndVerifyReadPeriodsWithTheSameParser) {
   // run refuses a bad period before it opens the bus: the same words as verify's.
   const Outcome verify = run("verify " + blob() + " --period 1xs");
   const Outcome run_ = run("run " + blob() + " --iface none --period 1xs");
-  expect_bad_input(verify, "--period: '1xs' is not a duration (e.g. 1ms, 250us, 0.001s; a bare number is seconds)");
-  expect_bad_input(run_, "--period: '1xs' is not a duration (e.g. 1ms, 250us, 0.001s; a bare number is seconds)");
+  expect_bad_input(verify, "--period: '1xs' is not a duration (e.g. 1ms, 250us, 0.001s)");
+  expect_bad_input(run_, "--period: '1xs' is not a duration (e.g. 1ms, 250us, 0.001s)");
+  EXPECT_EQ(verify.err, run_.err);
   expect_bad_input(run("run " + blob() + " --iface none --period 0.5ns"), "not a whole number of nanoseconds");
   expect_bad_input(run("verify " + blob() + " --period 1e19s"), "--period: '1e19s' is longer than 10^6 s");
   expect_bad_input(run("verify " + blob() + " --period -1ms"), "--period: '-1ms': must be a positive duration");
@@ -98,6 +103,11 @@ TEST_F(Convention, TotalTimeTakesADurationABareNumberBeingSeconds) {
   EXPECT_NEAR(nlohmann::json::parse(bare.out).at("T").get<double>(), 7.5, 1e-9);
   expect_bad_input(run("plan " + link_task() + " --total-time 7.5min"), "--total-time: '7.5min' is not a duration");
   expect_bad_input(run("compare " + link_task() + " --total-time 0"), "--total-time: '0': must be a positive duration");
+  // --intervals: the same reading, per value.
+  const Outcome seconds = run("analyze " + link_task() + " --json --intervals 2,2.5,2,2");
+  ASSERT_EQ(seconds.status, 0) << seconds.err;
+  EXPECT_EQ(run("analyze " + link_task() + " --json --intervals 2s,2500ms,2000000us,2").out, seconds.out);
+  expect_bad_input(run("analyze " + link_task() + " --intervals 2,2,2x,2"), "--intervals: '2x' is not a duration");
 }
 
 // ------------------------------------------------------------------ rates
