@@ -92,7 +92,9 @@ Runner add_compare_command(CLI::App& app) {
   command->footer("Example:\n  mqrbf compare examples/puma560.yaml --total-time 9.0971");
   command->add_option("task", options->task_path, "Task file (YAML)")->required();
   add_task_override_options(*command, options->overrides);
-  command->add_option("--total-time", options->total_time, "The common total time T, a duration (9.0971, 9.0971s)")->required();
+  command->add_option("--total-time", options->total_time, "The common total time T, a duration (9.0971, 9.0971s)")
+      ->type_name("DURATION")
+      ->required();
   command->add_flag("--json", options->json, "Print one JSON object instead of the table");
   return [options] { return run(*options); };
 }

@@ -256,7 +256,10 @@ Runner add_drive_sim_command(CLI::App& app) {
   command->add_option("--start-position", options->start_position,
                       "Where each axis stands at power-up, counts: one value for all or a comma list per node")
       ->capture_default_str();
-  command->add_option("--heartbeat", options->heartbeat, "Initial heartbeat producer time 0x1017, a duration (100ms; 0: off)")
+  command
+      ->add_option("--heartbeat", options->heartbeat,
+                   "Initial heartbeat producer time 0x1017, a duration (100ms; 0: off)")
+      ->type_name("DURATION")
       ->capture_default_str();
   command->add_option("--servo-gain", options->servo_gain, "Position loop gain per SYNC, (0, 1]")->capture_default_str();
   command->add_flag("--no-strict-sync", options->no_strict_sync,
@@ -266,7 +269,9 @@ Runner add_drive_sim_command(CLI::App& app) {
                       "0x1018 VENDOR:PRODUCT:REVISION[:SERIAL] (serial default: the node-id)")
       ->capture_default_str();
   command->add_option("--max-syncs", options->max_syncs, "Stop after this many SYNCs (0: no limit)")->capture_default_str();
-  command->add_option("--idle-timeout", options->idle_timeout, "Stop after this long without a frame")->capture_default_str();
+  command->add_option("--idle-timeout", options->idle_timeout, "Stop after this long without a frame")
+      ->type_name("DURATION")
+      ->capture_default_str();
   command->add_option("--receive-buffer", options->receive_buffer,
                       "SO_RCVBUF in bytes (capped by net.core.rmem_max): room for a late controller's burst")
       ->capture_default_str();

@@ -26,7 +26,7 @@ struct ExportOptions {
   std::string output;
   double position_tolerance = 1e-3;
   double derivative_tolerance = 0.01;
-  std::string rate = "100Hz";  // ros-yaml: points per second
+  std::string rate = "100Hz";            // ros-yaml: points per second
   std::vector<std::string> joint_names;  // ros-yaml: the robot's names for the plan's joints
 };
 
@@ -53,14 +53,14 @@ int run(const ExportOptions& options) {
       return report_error("--symbol: " + ok.error().message, kExitBadInput);
     }
   }
+  const planner::Result<double> rate = parse_rate(options.rate, "--rate");  // ros-yaml's; checked as any flag
+  if (!rate) return report_error(rate.error().message, kExitBadInput);
   planner::Result<planner::Plan> plan = load_plan_for(options.plan_path, "mqrbf export");
   if (!plan) {
     return report_error(plan.error().message, kExitBadInput);
   }
   const std::string& source = options.plan_path;
   if (options.format == "ros-yaml") {  // sampled in double: no target number format to verify
-    const planner::Result<double> rate = parse_rate(options.rate, "--rate");
-    if (!rate) return report_error(rate.error().message, kExitBadInput);
     const planner::SafetyReport safety =
         planner::check_safety(plan->trajectory, {plan->limits, plan->waypoints, plan->boundary},
                               {options.position_tolerance, options.derivative_tolerance});
@@ -71,8 +71,7 @@ int run(const ExportOptions& options) {
         planner::ros_trajectory_yaml(plan->trajectory, *rate, options.joint_names);
     if (!yaml) return report_error(yaml.error().message, kExitBadInput);
     if (const int written = write_output(options.output, *yaml); written != kExitOk) return written;
-    said << "wrote " << shown << " (ros-yaml, trajectory_msgs/JointTrajectory at " << *rate
-              << " Hz, radians)\n";
+    said << "wrote " << shown << " (ros-yaml, trajectory_msgs/JointTrajectory at " << *rate << " Hz, radians)\n";
     return kExitOk;
   }
   planner::Result<planner::BlobContents> contents = planner::blob_contents(plan->trajectory, plan->limits, *scalar);
@@ -148,7 +147,9 @@ Runner add_export_command(CLI::App& app) {
       ->check(CLI::IsMember({"blob", "header", "ros-yaml"}))
       ->capture_default_str();
   command->add_option("--scalar", options->scalar, "Number format: double, float, q<I>.<F>")->capture_default_str();
-  command->add_option("--rate", options->rate, "ros-yaml: points per second, a rate (100Hz, 1kHz)")->capture_default_str();
+  command->add_option("--rate", options->rate, "ros-yaml: points per second, a rate (100Hz, 1kHz)")
+      ->type_name("RATE")
+      ->capture_default_str();
   command->add_option("--joint-names", options->joint_names,
                       "ros-yaml: the robot's joint names, one per joint in order (default: the plan's)")
       ->delimiter(',');

@@ -24,7 +24,7 @@ InputKind kind_of(std::span<const std::byte> bytes) {
   if (looks_like_blob(bytes)) return InputKind::blob;
   std::string_view text = text_of(bytes);
   if (text.starts_with("\xEF\xBB\xBF")) text.remove_prefix(3);  // a BOM an editor added
-  if (text.starts_with("T,JM")) return InputKind::front;       // pareto's header row
+  if (text.starts_with("T,JM")) return InputKind::front;        // pareto's header row
   const std::size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string_view::npos && text[first] == '{') {
     // JSON is YAML too: only a plan's own keys make it a plan.
@@ -38,11 +38,16 @@ InputKind kind_of(std::span<const std::byte> bytes) {
 
 std::string_view describe(InputKind kind) {
   switch (kind) {
-    case InputKind::task: return "a task (YAML)";
-    case InputKind::plan: return "a PLAN.json";
-    case InputKind::blob: return "a trajectory blob";
-    case InputKind::front: return "a Pareto front (CSV)";
-    case InputKind::unknown: break;
+    case InputKind::task:
+      return "a task (YAML)";
+    case InputKind::plan:
+      return "a PLAN.json";
+    case InputKind::blob:
+      return "a trajectory blob";
+    case InputKind::front:
+      return "a Pareto front (CSV)";
+    case InputKind::unknown:
+      break;
   }
   return "an unrecognised file";
 }

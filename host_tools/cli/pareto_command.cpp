@@ -83,8 +83,11 @@ Runner add_pareto_command(CLI::App& app) {
       "  mqrbf plan examples/puma560.yaml --front front.csv --front-time 10 -o plan.json");
   command->add_option("task", options->task_path, "Task file (YAML)")->required();
   add_task_override_options(*command, options->overrides);
-  command->add_option("--population", options->pareto.population, "Population size (a multiple of 4)")->capture_default_str();
-  command->add_option("--generations", options->pareto.generations, "Generations")->check(CLI::PositiveNumber)->capture_default_str();
+  command->add_option("--population", options->pareto.population, "Population size (a multiple of 4)")
+      ->capture_default_str();
+  command->add_option("--generations", options->pareto.generations, "Generations")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   command->add_option("--seed", options->pareto.seed, "Random seed (fixed by default: runs repeat)");
   command->add_option("--mutation-probability", options->mutation_probability, "Default 1/number of variables")
       ->check(CLI::Range(0.0, 1.0));

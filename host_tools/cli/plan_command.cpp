@@ -43,8 +43,8 @@ struct PlanOptions {
 
 // Command-line modes override the task's objective; at most one may be given.
 std::optional<std::string> choose_objective(const PlanOptions& options, planner::Objective& objective) {
-  const int modes = (options.total_time.empty() ? 0 : 1) + (options.weights.empty() ? 0 : 1) + (options.min_time ? 1 : 0) +
-                    (options.as_given ? 1 : 0) + (options.front.empty() ? 0 : 1);
+  const int modes = (options.total_time.empty() ? 0 : 1) + (options.weights.empty() ? 0 : 1) +
+                    (options.min_time ? 1 : 0) + (options.as_given ? 1 : 0) + (options.front.empty() ? 0 : 1);
   if (modes > 1) return "--as-given, --front, --total-time, --weights and --min-time exclude one another";
   if (options.front.empty() != options.front_time.empty()) return "--front and --front-time go together";
   if (!options.total_time.empty()) {
@@ -77,8 +77,9 @@ void print_binding_limit(const planner::Task& task, const planner::Trajectory& t
   if (!task.limits) return;
   const planner::SafetyReport verdict = planner::certify(trajectory, task);
   if (const planner::LimitCheck* tight = verdict.tightest_limit()) {
-    std::cerr << "mqrbf: binding limit: " << planner::escape::for_message(task.joints[static_cast<std::size_t>(tight->joint)])
-              << " " << planner::derivative_name(tight->order) << " at "
+    std::cerr << "mqrbf: binding limit: "
+              << planner::escape::for_message(task.joints[static_cast<std::size_t>(tight->joint)]) << " "
+              << planner::derivative_name(tight->order) << " at "
               << planner::significant(100.0 * (1.0 - tight->margin()), 8) << " % of its limit\n";
   }
 }
@@ -114,15 +115,17 @@ int run(const PlanOptions& options) {
   }
   if (options.starts < 1) return report_error("--starts: must be at least 1", kExitBadInput);
   if (options.seed && (options.starts == 1 || options.as_given || !options.front.empty())) {
-    return report_error("--seed: draws the random starts of SLSQP; it changes nothing with --starts 1, --as-given or --front",
-                        kExitBadInput);
+    return report_error(
+        "--seed: draws the random starts of SLSQP; it changes nothing with --starts 1, --as-given or --front",
+        kExitBadInput);
   }
 
   std::optional<planner::Plan> plan;
   if (!options.front.empty()) {
     const planner::Result<double> front_time = parse_seconds(options.front_time, "--front-time");
     if (!front_time) return report_error(front_time.error().message, kExitBadInput);
-    const planner::Result<std::vector<std::byte>> text = read_input(options.front, {InputKind::front}, "mqrbf plan --front");
+    const planner::Result<std::vector<std::byte>> text =
+        read_input(options.front, {InputKind::front}, "mqrbf plan --front");
     if (!text) return report_error(text.error().message, kExitBadInput);
     const planner::Result<std::vector<planner::FrontPoint>> front =
         planner::parse_front_csv(text_of(*text), options.front, *task);
@@ -137,14 +140,16 @@ int run(const PlanOptions& options) {
     planner::SolverReport report;
     report.method = "nsga2";
     report.status = "front point " + std::to_string(index + 1) + " of " + std::to_string(front->size()) + " in " +
-                    planner::path_for_message(options.front) + ", T nearest " + planner::significant(*front_time, 8) + " s";
+                    planner::path_for_message(options.front) + ", T nearest " + planner::significant(*front_time, 8) +
+                    " s";
     report.objective = point.jerk_index;  // NSGA-II's second objective; the first, T, is the plan's own
     plan = planner::make_plan(*task, std::move(trajectory).value(), report);
     if (!options.quiet) {
-      std::cerr << "mqrbf: --front: point " << index + 1 << " of " << front->size() << " (T = "
-                << planner::significant(plan->metrics.duration, 8) << " s, JM = "
-                << planner::significant(plan->metrics.jerk_index, 8) << ", nearest --front-time "
-                << planner::significant(*front_time, 8) << " s): its intervals and sigma as they are, no optimisation\n";
+      std::cerr << "mqrbf: --front: point " << index + 1 << " of " << front->size()
+                << " (T = " << planner::significant(plan->metrics.duration, 8)
+                << " s, JM = " << planner::significant(plan->metrics.jerk_index, 8) << ", nearest --front-time "
+                << planner::significant(*front_time, 8)
+                << " s): its intervals and sigma as they are, no optimisation\n";
       print_binding_limit(*task, plan->trajectory);
     }
   } else if (options.as_given) {
@@ -161,8 +166,8 @@ int run(const PlanOptions& options) {
     plan = planner::make_plan(*task, std::move(trajectory).value());
     if (!options.quiet) {
       std::cerr << "mqrbf: --as-given: the task's intervals and sigma, no optimisation; T = "
-                << planner::significant(plan->metrics.duration, 8) << " s, JM = "
-                << planner::significant(plan->metrics.jerk_index, 8) << "\n";
+                << planner::significant(plan->metrics.duration, 8)
+                << " s, JM = " << planner::significant(plan->metrics.jerk_index, 8) << "\n";
       print_binding_limit(*task, plan->trajectory);
     }
   } else {
@@ -183,7 +188,8 @@ int run(const PlanOptions& options) {
     }();
     if (!optimized) {
       const std::string& why = optimized.error().message;
-      const std::string hint = why.rfind("infeasible", 0) == 0 ? shortest_feasible_hint(*task, objective, optimize_options) : "";
+      const std::string hint =
+          why.rfind("infeasible", 0) == 0 ? shortest_feasible_hint(*task, objective, optimize_options) : "";
       return report_error(task->source + ": " + why + hint, kExitRejected);
     }
     if (const auto refused = refusal(*task, optimized->trajectory, "plan")) return report_error(*refused, kExitRejected);
@@ -221,19 +227,25 @@ Runner add_plan_command(CLI::App& app) {
       "  mqrbf plan examples/puma560.yaml --as-given   # the task's own intervals and sigma");
   command->add_option("task", options->task_path, "Task file (YAML)")->required();
   add_task_override_options(*command, options->overrides);
-  command->add_option("--total-time", options->total_time, "Minimise JM with the total time T fixed, a duration (9.0971, 9.0971s)");
+  command
+      ->add_option("--total-time", options->total_time,
+                   "Minimise JM with the total time T fixed, a duration (9.0971, 9.0971s)")
+      ->type_name("DURATION");
   command->add_option("--weights", options->weights, "Minimise K_T*T + K_J*JM, given as K_T,K_J")->delimiter(',');
   command->add_flag("--min-time", options->min_time, "The shortest T that meets every limit");
   command->add_option("--front", options->front, "Take the parameters from a front written by mqrbf pareto ...");
-  command->add_option("--front-time", options->front_time, "... at the front point whose T is nearest this");
+  command->add_option("--front-time", options->front_time, "... at the front point whose T is nearest this")
+      ->type_name("DURATION");
   command->add_flag("--as-given", options->as_given, "Use the task's intervals and sigma as they are (no optimisation)");
   command->add_option("--max-evaluations", options->max_evaluations, "SLSQP evaluation budget")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  command->add_option("--starts", options->starts,
-                      "SLSQP runs: the usual start, then seeded random ones around it; the best feasible end wins")
+  command
+      ->add_option("--starts", options->starts,
+                   "SLSQP runs: the usual start, then seeded random ones around it; the best feasible end wins")
       ->capture_default_str();
-  command->add_option("--seed", options->seed, "Random seed of the starts after the first (fixed by default: runs repeat); needs --starts > 1");
+  command->add_option("--seed", options->seed,
+                      "Random seed of the starts after the first (fixed by default: runs repeat); needs --starts > 1");
   command->add_option("-o,--output", options->output, "Output PLAN.json (default: stdout)");
   command->add_flag("-q,--quiet", options->quiet, "No solver summary on stderr");
   return [options] { return run(*options); };

@@ -39,7 +39,8 @@ int run(const PlotOptions& options) {
   std::vector<std::string> paths{options.plan_path};
   paths.insert(paths.end(), options.compare.begin(), options.compare.end());
   for (const std::string& path : paths) {
-    planner::Result<planner::Plan> plan = load_plan_for(path, path == options.plan_path ? "mqrbf plot" : "mqrbf plot --compare");
+    planner::Result<planner::Plan> plan =
+        load_plan_for(path, path == options.plan_path ? "mqrbf plot" : "mqrbf plot --compare");
     if (!plan) return report_error(plan.error().message, kExitBadInput);
     plans.push_back({path, std::move(plan).value()});
   }
@@ -65,7 +66,8 @@ Runner add_plot_command(CLI::App& app) {
       "  mqrbf plot puma.plan.json --compare puma-min-time.plan.json -o compare.svg --size 1600,1800");
   command->add_option("plan", options->plan_path, "PLAN.json")->required();
   command->add_option("--compare", options->compare, "Further PLAN.json files drawn over the first")->take_all();
-  command->add_option("-o,--output", options->output, "Output image: .png or .svg (default: a PNG on stdout, not to a terminal)");
+  command->add_option("-o,--output", options->output,
+                      "Output image: .png or .svg (default: a PNG on stdout, not to a terminal)");
   command->add_option("--size", options->size, "Image size WIDTH,HEIGHT in pixels")->capture_default_str();
   return [options] { return run(*options); };
 }

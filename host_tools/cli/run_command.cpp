@@ -600,7 +600,9 @@ Runner add_run_command(CLI::App& app) {
   command->add_option("blob", options->blob_path, "Trajectory blob (.mqt): float, double or fixed point")->required();
   command->add_option("--bus", options->bus_path, "Bus configuration (YAML, docs/bus-config.md)");
   command->add_option("--iface", options->iface, "SocketCAN interface")->capture_default_str();
-  command->add_option("--period", options->period, "Loop period, a duration (1ms, 500us)")->capture_default_str();
+  command->add_option("--period", options->period, "Loop period, a duration (1ms, 500us)")
+      ->type_name("DURATION")
+      ->capture_default_str();
   command->add_option("--profile", options->profile, "PDO layout: cia402, cia402-ff or fd")->capture_default_str();
   command->add_option("--nodes", options->nodes, "Drive node-ids, joint 1 first (1-6, 1,3,5)")->capture_default_str();
   command->add_flag("--approach", options->approach,
@@ -617,12 +619,19 @@ Runner add_run_command(CLI::App& app) {
   command->add_option("--feedback-every", options->feedback_every, "TPDO1 after every N-th SYNC (0x1800:2)")
       ->capture_default_str();
   command->add_option("--heartbeat-timeout", options->heartbeat_timeout, "A drive silent this long is lost")
+      ->type_name("DURATION")
       ->capture_default_str();
   command->add_option("--heartbeat-period", options->heartbeat_period, "The drives' heartbeat (0x1017)")
+      ->type_name("DURATION")
       ->capture_default_str();
-  command->add_option("--master-timeout", options->master_timeout,
-                      "The drives' time-out for the master's heartbeat (0x1016)")->capture_default_str();
-  command->add_option("--startup-timeout", options->startup_timeout, "For each start-up step")->capture_default_str();
+  command
+      ->add_option("--master-timeout", options->master_timeout,
+                   "The drives' time-out for the master's heartbeat (0x1016)")
+      ->type_name("DURATION")
+      ->capture_default_str();
+  command->add_option("--startup-timeout", options->startup_timeout, "For each start-up step")
+      ->type_name("DURATION")
+      ->capture_default_str();
   command->add_option("--hold", options->hold_ticks, "Ticks of the end state after the trajectory")->capture_default_str();
   command->add_option("--max-missed-ticks", options->max_missed, "Ticks skipped in a row before a controlled stop")
       ->capture_default_str();

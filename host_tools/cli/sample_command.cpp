@@ -23,7 +23,8 @@ struct SampleOptions {
 };
 
 planner::Result<planner::Samples> sample_file(const SampleOptions& options, double rate) {
-  const planner::Result<std::vector<std::byte>> file = read_input(options.input, {InputKind::plan, InputKind::blob}, "mqrbf sample");
+  const planner::Result<std::vector<std::byte>> file =
+      read_input(options.input, {InputKind::plan, InputKind::blob}, "mqrbf sample");
   if (!file) return file.error();
   const std::span<const std::byte> bytes(*file);
   if (looks_like_blob(bytes)) {
@@ -62,7 +63,8 @@ Runner add_sample_command(CLI::App& app) {
       "sample", "Evaluate a plan or a blob at a fixed rate: time, then q, q', q'', q''' of every joint, as CSV");
   command->footer(
       "Sample k is at t = k / rate exactly, up to the last one at or before T, then one at T itself\n"
-      "when T is off the grid: the last row is where the motion ends. Units are the plan's (deg or rad); the header names them. A blob (.mqt, recognised by\n"
+      "when T is off the grid: the last row is where the motion ends. Units are the plan's (deg or rad); the header "
+      "names them. A blob (.mqt, recognised by\n"
       "its magic) is evaluated by the firmware's Evaluator in its own number format (double, float,\n"
       "or fixed point q3.28 … q23.8 and q7.56 … q47.16 in steps of 4), at a period of whole\n"
       "nanoseconds, as the controller runs it.\n"
@@ -70,7 +72,9 @@ Runner add_sample_command(CLI::App& app) {
       "  mqrbf sample puma.plan.json --rate 1kHz -o puma.csv\n"
       "  mqrbf sample puma.mqt --rate 500");
   command->add_option("input", options->input, "PLAN.json or trajectory blob")->required();
-  command->add_option("--rate", options->rate, "Samples per second, a rate (500Hz, 1kHz)")->capture_default_str();
+  command->add_option("--rate", options->rate, "Samples per second, a rate (500Hz, 1kHz)")
+      ->type_name("RATE")
+      ->capture_default_str();
   command->add_option("-o,--output", options->output, "Output CSV (default: stdout)");
   return [options] { return run(*options); };
 }

@@ -57,7 +57,11 @@ void add_task_override_options(CLI::App& command, TaskOverrides& overrides) {
   command.add_option("--form", overrides.form, "Formulation: paper or hermite (overrides the task)");
   command.add_option("--sigma", overrides.sigma, "Shape parameter: one value, or one per joint (comma-separated)")
       ->delimiter(',');
-  command.add_option("--intervals", overrides.intervals, "Time intervals h_1,...,h_{m-1}, durations (2,2.5 in seconds, or 2s,2500ms)")->delimiter(',');
+  command
+      .add_option("--intervals", overrides.intervals,
+                  "Time intervals h_1,...,h_{m-1}, durations (2,2.5 in seconds, or 2s,2500ms)")
+      ->type_name("DURATION")
+      ->delimiter(',');
   command.add_option("--delta", overrides.delta, "Paper form: virtual-centre spacing (Eq. 21)");
 }
 

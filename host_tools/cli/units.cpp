@@ -83,7 +83,8 @@ planner::Result<double> parse_rate(const std::string& text, const std::string& f
   if (!parse_quantity(text, kRateUnits, 1.0, hz, had_unit)) {
     return planner::Error{flag + ": " + quoted(text) + " is not a rate (e.g. 1kHz, 100Hz; a bare number is Hz)"};
   }
-  if (!(hz > 0.0) || !std::isfinite(hz)) return planner::Error{flag + ": " + quoted(text) + ": must be a positive rate"};
+  if (!(hz > 0.0) || !std::isfinite(hz))
+    return planner::Error{flag + ": " + quoted(text) + ": must be a positive rate"};
   return hz;
 }
 

@@ -78,7 +78,8 @@ std::optional<std::string> mismatch(const planner::Task& task, const planner::Tr
 // Loads the input (and --plan) into a Subject, or returns the one-line error.
 planner::Result<Subject> load_subject(const VerifyCommandOptions& options,
                                       const std::optional<planner::ScalarChoice>& scalar) {
-  planner::Result<std::vector<std::byte>> bytes = read_input(options.input, {InputKind::plan, InputKind::blob}, "mqrbf verify");
+  planner::Result<std::vector<std::byte>> bytes =
+      read_input(options.input, {InputKind::plan, InputKind::blob}, "mqrbf verify");
   if (!bytes) return bytes.error();
   Subject subject;
   bool names_known = true;
@@ -293,8 +294,7 @@ int run(const VerifyCommandOptions& options) {
   }
   // parse_duration's 10^6 s cap: longer than any blob (kMaxBlobDurationNs), and its
   // nanoseconds cannot overflow.
-  const planner::Result<hal::Nanoseconds> period =
-      parse_duration(options.period, "--period");
+  const planner::Result<hal::Nanoseconds> period = parse_duration(options.period, "--period");
   if (!period) return report_error(period.error().message, kExitBadInput);
   if (!(options.position_tolerance > 0.0) || !(options.derivative_tolerance > 0.0)) {
     return report_error("--position-tolerance, --derivative-tolerance: must be positive", kExitBadInput);
@@ -384,7 +384,9 @@ Runner add_verify_command(CLI::App& app) {
                       "Number format to evaluate in (default: a blob's own; a plan: none, double only)");
   command->add_option("--plan", options->plan_path,
                       "With a blob: the plan it came from (reference for the numeric error, waypoints)");
-  command->add_option("--period", options->period, "Control grid step, a duration (500us, 1ms)")->capture_default_str();
+  command->add_option("--period", options->period, "Control grid step, a duration (500us, 1ms)")
+      ->type_name("DURATION")
+      ->capture_default_str();
   command->add_option("--position-tolerance", options->position_tolerance,
                       "Waypoint residual and position error, in the plan's unit")
       ->capture_default_str();

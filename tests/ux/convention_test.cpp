@@ -115,13 +115,15 @@ TEST_F(Convention, TotalTimeTakesADurationABareNumberBeingSeconds) {
 TEST_F(Convention, EveryUnitOfARateMeansTheSameSamples) {
   const Outcome hz = run("sample " + plan() + " --rate 250");
   ASSERT_EQ(hz.status, 0) << hz.err;
-  for (const char* rate : {"250Hz", "0.25kHz", "250 Hz"}) EXPECT_EQ(run("sample " + plan() + " --rate '" + rate + "'").out, hz.out) << rate;
+  for (const char* rate : {"250Hz", "0.25kHz", "250 Hz"})
+    EXPECT_EQ(run("sample " + plan() + " --rate '" + rate + "'").out, hz.out) << rate;
   EXPECT_EQ(run("sample " + plan()).out, run("sample " + plan() + " --rate 1kHz").out);  // the default
   const Outcome ros = run("export " + plan() + " --format ros-yaml --rate 0.1kHz -o " + (dir_ / "a.yaml").string());
   ASSERT_EQ(run("export " + plan() + " --format ros-yaml --rate 100 -o " + (dir_ / "b.yaml").string()).status, 0);
   ASSERT_EQ(ros.status, 0) << ros.err;
   EXPECT_EQ(slurp(dir_ / "a.yaml"), slurp(dir_ / "b.yaml"));
-  expect_bad_input(run("sample " + plan() + " --rate 1kHzz"), "--rate: '1kHzz' is not a rate (e.g. 1kHz, 100Hz; a bare number is Hz)");
+  expect_bad_input(run("sample " + plan() + " --rate 1kHzz"),
+                   "--rate: '1kHzz' is not a rate (e.g. 1kHz, 100Hz; a bare number is Hz)");
   expect_bad_input(run("export " + plan() + " --format ros-yaml --rate 1ms -o x.yaml"), "--rate: '1ms' is not a rate");
 }
 
@@ -165,8 +167,10 @@ TEST_F(Convention, AnUnwritableOutputIsRefusedBeforeAnyWork) {
   std::ofstream(file) << "x";
   expect_bad_input(run("sample " + plan() + " -o " + (file / "x.csv").string()), "cannot write file (Not a directory)");
   expect_bad_input(run("export " + plan() + " -o " + dir_.string()), "refusing to write over it");
-  expect_bad_input(run("pareto " + link_task() + " -q -o /nonexistent/front.csv"), "/nonexistent/front.csv: cannot write");
-  expect_bad_input(run("pareto " + link_task() + " -q --plot /nonexistent/front.png"), "/nonexistent/front.png: cannot write");
+  expect_bad_input(run("pareto " + link_task() + " -q -o /nonexistent/front.csv"),
+                   "/nonexistent/front.csv: cannot write");
+  expect_bad_input(run("pareto " + link_task() + " -q --plot /nonexistent/front.png"),
+                   "/nonexistent/front.png: cannot write");
   expect_bad_input(run("plot " + plan() + " -o /nonexistent/x.svg"), "/nonexistent/x.svg: cannot write");
   EXPECT_EQ(run("sample " + plan() + " -o /dev/null").status, 0);  // a device is written directly
 }
@@ -184,12 +188,14 @@ TEST_F(Convention, PlanFromAFrontSaysWhichPointItTook) {
   for (std::size_t i = 1; i < rows.size(); ++i) {
     if (std::abs(std::stod(rows[i][0]) - 8.0) < std::abs(std::stod(rows[nearest][0]) - 8.0)) nearest = i;
   }
-  const std::string said = "mqrbf: --front: point " + std::to_string(nearest) + " of " + std::to_string(rows.size() - 1);
+  const std::string said =
+      "mqrbf: --front: point " + std::to_string(nearest) + " of " + std::to_string(rows.size() - 1);
   EXPECT_EQ(r.err.rfind(said, 0), 0u) << r.err;
   EXPECT_NE(r.err.find("no optimisation"), std::string::npos) << r.err;
   const nlohmann::json plan = nlohmann::json::parse(r.out);
   EXPECT_NEAR(plan.at("T").get<double>(), std::stod(rows[nearest][0]), 1e-6);
-  EXPECT_NEAR(plan.at("solver").at("objective").get<double>(), std::stod(rows[nearest][1]), 1e-6 * std::stod(rows[nearest][1]));
+  EXPECT_NEAR(plan.at("solver").at("objective").get<double>(), std::stod(rows[nearest][1]),
+              1e-6 * std::stod(rows[nearest][1]));
 }
 
 TEST_F(Convention, PlanAsGivenSaysWhatItDid) {
@@ -257,7 +263,7 @@ TEST_F(Convention, BinaryOutputIsRefusedOnATerminal) {
 }
 
 TEST_F(Convention, EveryHelpShowsDefaultsOneWay) {
-  const std::string commands[] = {"analyze", "plan",   "pareto", "compare", "export", "inspect",
+  const std::string commands[] = {"analyze", "plan",   "pareto", "compare", "export",   "inspect",
                                   "verify",  "sample", "plot",   "run",     "drive-sim"};
   for (const std::string& command : commands) {
     const Outcome r = run(command + " --help");
@@ -271,6 +277,10 @@ TEST_F(Convention, EveryHelpShowsDefaultsOneWay) {
   EXPECT_NE(plan_help.find("SLSQP evaluation budget (default: "), std::string::npos) << plan_help;
   EXPECT_NE(run("run --help").out.find("(default: 1000)"), std::string::npos);
   EXPECT_NE(run("sample --help").out.find("(default: 1kHz)"), std::string::npos);
+  // Durations and rates are named for what they take, not TEXT.
+  EXPECT_NE(run("verify --help").out.find("--period DURATION"), std::string::npos);
+  EXPECT_NE(run("run --help").out.find("--startup-timeout DURATION"), std::string::npos);
+  EXPECT_NE(run("sample --help").out.find("--rate RATE"), std::string::npos);
 }
 
 }  // namespace
