@@ -32,7 +32,9 @@ InputKind kind_of(std::span<const std::byte> bytes) {
                ? InputKind::plan
                : InputKind::unknown;
   }
-  if (has_block_key(text, "waypoints") || has_block_key(text, "joints")) return InputKind::task;
+  if (has_block_key(text, "waypoints")) return InputKind::task;
+  if (has_block_key(text, "drives") || has_block_key(text, "bus")) return InputKind::bus;  // docs/bus-config.md
+  if (has_block_key(text, "joints")) return InputKind::task;
   return InputKind::unknown;
 }
 
@@ -46,6 +48,8 @@ std::string_view describe(InputKind kind) {
       return "a trajectory blob";
     case InputKind::front:
       return "a Pareto front (CSV)";
+    case InputKind::bus:
+      return "a bus configuration (YAML)";
     case InputKind::unknown:
       break;
   }

@@ -1,8 +1,8 @@
 #pragma once
 // What a file the tool reads is, told from its first bytes: a task (YAML), a PLAN.json, a
-// trajectory blob (its magic) or a Pareto front (CSV). A command given a file of another
-// kind says so in one line ("puma.mqt: this is a trajectory blob; `mqrbf plot` takes a
-// PLAN.json"), exit 2, instead of the words of the parser that choked on it.
+// trajectory blob (its magic), a Pareto front (CSV) or a bus configuration (YAML, run --bus). A command given a file of
+// another kind says so in one line ("puma.mqt: this is a trajectory blob; `mqrbf plot` takes a PLAN.json"), exit 2,
+// instead of the words of the parser that choked on it.
 
 #include <cstddef>
 #include <initializer_list>
@@ -17,12 +17,12 @@
 
 namespace mqrbf::cli {
 
-enum class InputKind { task, plan, blob, front, unknown };
+enum class InputKind { task, plan, blob, front, bus, unknown };
 
 // `unknown` when nothing marks it: the parser of the expected kind then says what is wrong.
 InputKind kind_of(std::span<const std::byte> bytes);
 
-// "a task (YAML)", "a PLAN.json", "a trajectory blob", "a Pareto front (CSV)".
+// "a task (YAML)", "a PLAN.json", "a trajectory blob", "a Pareto front (CSV)", …
 std::string_view describe(InputKind kind);
 
 // The file's bytes, read once (a pipe cannot be read twice), or the one-line error: the

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -386,6 +387,12 @@ planner::Result<run::BusConfig> configure_bus(const RunOptions& options, AngleUn
   const run::Units units = blob_units == AngleUnits::deg ? run::Units::deg : run::Units::rad;
   run::BusConfig bus;
   if (!options.bus_path.empty()) {
+    // load_bus_config reads regular files only, so reading one twice is safe: first its kind.
+    if (std::error_code ignored; std::filesystem::is_regular_file(options.bus_path, ignored)) {
+      const planner::Result<std::vector<std::byte>> kind =
+          read_input(options.bus_path, {InputKind::bus}, "mqrbf run --bus");
+      if (!kind) return kind.error();
+    }
     planner::Result<run::BusConfig> loaded = run::load_bus_config(options.bus_path);
     if (!loaded) return loaded.error();
     bus = std::move(*loaded);

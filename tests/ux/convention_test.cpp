@@ -146,6 +146,11 @@ TEST_F(Convention, AFileOfTheWrongKindIsNamedForWhatItIs) {
   expect_bad_input(run("analyze " + blob()), "`mqrbf analyze` takes a task (YAML)");
   expect_bad_input(run("plan " + link_task() + " --front " + plan() + " --front-time 8"),
                    "this is a PLAN.json; `mqrbf plan --front` takes a Pareto front (CSV)");
+  const std::string bus = std::string(MQRBF_SOURCE_DIR) + "/examples/bus/puma560-fd.yaml";
+  expect_bad_input(run("plan " + bus),
+                   "puma560-fd.yaml: this is a bus configuration (YAML); `mqrbf plan` takes a task (YAML)");
+  expect_bad_input(run("run " + blob() + " --iface none --bus " + plan()),
+                   "this is a PLAN.json; `mqrbf run --bus` takes a bus configuration (YAML)");
   const fs::path front = dir_ / "front.csv";
   std::ofstream(front) << "T,JM,h_1\n1,2,3\n";
   expect_bad_input(run("export " + front.string() + " -o x.mqt"), "this is a Pareto front (CSV); `mqrbf export`");
