@@ -18,19 +18,26 @@ struct PlotOptions {
   std::vector<std::string> compare;
   std::string output;
   std::string size = "1200,1500";
+  std::string format;  // png or svg; default: -o's extension, PNG on stdout
 };
 
 int run(const PlotOptions& options) {
   // Flags first: a bad one is reported before any file is read.
-  // Without -o: a PNG on stdout, not on a terminal.
+  // Without -o: the image on stdout (PNG unless --format svg), not on a terminal.
   const bool to_stdout = options.output.empty() || options.output == "-";
   if (to_stdout && ::isatty(STDOUT_FILENO) == 1) {
     return report_error("-o: an image is binary and stdout is a terminal; give -o FILE.png|.svg or redirect stdout",
                         kExitBadInput);
   }
+  const ImageFormat asked = options.format == "svg" ? ImageFormat::svg : ImageFormat::png;
   const planner::Result<ImageFormat> format =
-      to_stdout ? planner::Result<ImageFormat>{ImageFormat::png} : image_format_of(options.output, "-o");
+      to_stdout ? planner::Result<ImageFormat>{asked} : image_format_of(options.output, "-o");
   if (!format) return report_error(format.error().message, kExitBadInput);
+  if (!options.format.empty() && *format != asked) {
+    return report_error(
+        "--format: " + options.format + ", but -o names a ." + (*format == ImageFormat::svg ? "svg" : "png") + " file",
+        kExitBadInput);
+  }
   const planner::Result<ImageSize> size = parse_image_size(options.size, "--size");
   if (!size) return report_error(size.error().message, kExitBadInput);
   if (const int writable = check_output(options.output); writable != kExitOk) return writable;
@@ -67,8 +74,10 @@ Runner add_plot_command(CLI::App& app) {
   command->add_option("plan", options->plan_path, "PLAN.json")->required();
   command->add_option("--compare", options->compare, "Further PLAN.json files drawn over the first")->take_all();
   command->add_option("-o,--output", options->output,
-                      "Output image: .png or .svg (default: a PNG on stdout, not to a terminal)");
+                      "Output image: .png or .svg (default: stdout, not to a terminal)");
   command->add_option("--size", options->size, "Image size WIDTH,HEIGHT in pixels")->capture_default_str();
+  command->add_option("--format", options->format, "png or svg (default: -o's extension; PNG on stdout)")
+      ->check(CLI::IsMember({"png", "svg"}));
   return [options] { return run(*options); };
 }
 

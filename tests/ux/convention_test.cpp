@@ -256,6 +256,11 @@ TEST_F(Convention, ExportAndPlotWithoutOutputWriteToStdout) {
   const Outcome png = run("plot " + plan());
   ASSERT_EQ(png.status, 0) << png.err;
   EXPECT_EQ(png.out.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const Outcome svg = run("plot " + plan() + " --format svg");
+  ASSERT_EQ(svg.status, 0) << svg.err;
+  EXPECT_NE(svg.out.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.out.find("</svg>"), std::string::npos);
+  expect_bad_input(run("plot " + plan() + " --format svg -o x.png"), "--format: svg, but -o names a .png file");
 }
 
 TEST_F(Convention, BinaryOutputIsRefusedOnATerminal) {
