@@ -81,13 +81,10 @@ planner::Result<std::vector<std::int32_t>> parse_start_positions(const std::stri
   return out;
 }
 
-// "0", "100" (ms) or a duration such as "100ms", "0.5s": the initial 0x1017.
+// "0" (none, as CiA 301 powers up) or a duration such as "100ms", "0.5s": the initial
+// 0x1017. A bare "100" (it used to be milliseconds) is refused with the hint (units.hpp).
 planner::Result<std::uint16_t> parse_heartbeat(const std::string& text) {
-  std::uint32_t ms = 0;
-  if (parse_u32(text, ms) && text.find_first_not_of("0123456789") == std::string::npos) {
-    if (ms > 0xFFFF) return planner::Error{"--heartbeat: " + text + " ms does not fit 0x1017 (at most 65535 ms)"};
-    return static_cast<std::uint16_t>(ms);
-  }
+  if (text == "0") return std::uint16_t{0};
   const planner::Result<hal::Nanoseconds> ns = parse_duration(text, "--heartbeat");
   if (!ns) return ns.error();
   if (*ns % hal::kNanosecondsPerMillisecond != 0 || *ns / hal::kNanosecondsPerMillisecond > 0xFFFF) {
@@ -259,7 +256,10 @@ Runner add_drive_sim_command(CLI::App& app) {
   command->add_option("--start-position", options->start_position,
                       "Where each axis stands at power-up, counts: one value for all or a comma list per node")
       ->capture_default_str();
-  command->add_option("--heartbeat", options->heartbeat, "Initial heartbeat producer time 0x1017 (ms, or 100ms; 0: off)")
+  command
+      ->add_option("--heartbeat", options->heartbeat,
+                   "Initial heartbeat producer time 0x1017, a duration (100ms; 0: off)")
+      ->type_name("DURATION")
       ->capture_default_str();
   command->add_option("--servo-gain", options->servo_gain, "Position loop gain per SYNC, (0, 1]")->capture_default_str();
   command->add_flag("--no-strict-sync", options->no_strict_sync,
@@ -269,7 +269,9 @@ Runner add_drive_sim_command(CLI::App& app) {
                       "0x1018 VENDOR:PRODUCT:REVISION[:SERIAL] (serial default: the node-id)")
       ->capture_default_str();
   command->add_option("--max-syncs", options->max_syncs, "Stop after this many SYNCs (0: no limit)")->capture_default_str();
-  command->add_option("--idle-timeout", options->idle_timeout, "Stop after this long without a frame")->capture_default_str();
+  command->add_option("--idle-timeout", options->idle_timeout, "Stop after this long without a frame")
+      ->type_name("DURATION")
+      ->capture_default_str();
   command->add_option("--receive-buffer", options->receive_buffer,
                       "SO_RCVBUF in bytes (capped by net.core.rmem_max): room for a late controller's burst")
       ->capture_default_str();

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "input_kind.hpp"
+#include "units.hpp"
+
 namespace mqrbf::cli {
 namespace {
 
@@ -37,10 +40,13 @@ std::optional<std::string> apply(const TaskOverrides& options, planner::Task& ta
       return "--intervals: expected " + std::to_string(expected) + " values (one per pair of waypoints), got " +
              std::to_string(options.intervals.size());
     }
-    for (double h : options.intervals) {
-      if (!(h > 0.0) || !std::isfinite(h)) return "--intervals: every interval must be positive and finite";
+    std::vector<double> intervals;
+    for (const std::string& text : options.intervals) {
+      const planner::Result<double> h = parse_seconds(text, "--intervals");
+      if (!h) return h.error().message;
+      intervals.push_back(*h);
     }
-    task.intervals = options.intervals;
+    task.intervals = std::move(intervals);
   }
   return std::nullopt;
 }
@@ -51,12 +57,17 @@ void add_task_override_options(CLI::App& command, TaskOverrides& overrides) {
   command.add_option("--form", overrides.form, "Formulation: paper or hermite (overrides the task)");
   command.add_option("--sigma", overrides.sigma, "Shape parameter: one value, or one per joint (comma-separated)")
       ->delimiter(',');
-  command.add_option("--intervals", overrides.intervals, "Time intervals h_1,...,h_{m-1} in seconds")->delimiter(',');
+  command
+      .add_option("--intervals", overrides.intervals,
+                  "Time intervals h_1,...,h_{m-1}, durations (2,2.5 in seconds, or 2s,2500ms)")
+      ->type_name("DURATION")
+      ->delimiter(',');
   command.add_option("--delta", overrides.delta, "Paper form: virtual-centre spacing (Eq. 21)");
 }
 
-planner::Result<planner::Task> load_task_with_overrides(const std::string& path, const TaskOverrides& overrides) {
-  planner::Result<planner::Task> task = planner::load_task(path);
+planner::Result<planner::Task> load_task_with_overrides(const std::string& path, const TaskOverrides& overrides,
+                                                        std::string_view command) {
+  planner::Result<planner::Task> task = load_task_for(path, command);
   if (task) {
     if (const auto problem = apply(overrides, *task)) {
       return planner::Error{*problem};
