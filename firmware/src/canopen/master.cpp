@@ -113,7 +113,8 @@ MasterConfigStatus Master::configure(const MasterConfig& config) {
 
 std::uint8_t Master::sync_start_value(std::uint8_t drive) const {
   // Spread the answers: drive i after SYNC i mod N + 1, so a tick carries ⌈drives / N⌉ at most.
-  return config_.sync_counter ? static_cast<std::uint8_t>(drive % config_.feedback_every + 1) : 0;
+  // One cast of the whole choice: at -O0, g++ types the ternary as int and -Wconversion fires.
+  return static_cast<std::uint8_t>(config_.sync_counter ? drive % config_.feedback_every + 1 : 0);
 }
 
 DriveSetupConfig Master::setup_config(std::uint8_t drive) const {
