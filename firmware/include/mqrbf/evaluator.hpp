@@ -224,13 +224,17 @@ struct Sums {
   std::int64_t term[4][4]{};  // [row order][derivative]
 };
 
-// Adds one row of order Order, w · φ^(Order + i)(t − c) for i = 0 … 3, for kernel K in
-// Q32<F> raw words; e0 is E₀ of the joint's σ².
-template <KernelType K, int Order, int F>
-MQRBF_ALWAYS_INLINE void accumulate_power_term(std::int32_t t, std::int32_t c, std::int32_t w, std::uint64_t sigma_sq,
-                                               int e0, Sums& sums) {
+// Rows that share a centre (Hermite's boundary rows: orders 0 … 3 at t = 0 and at T)
+// share u, g, s, the D_k and the powers of G: a group evaluates them once, up to
+// D_(Highest+3), and adds w_o · φ^(o + i)(t − c), i = 0 … 3, for each order o in
+// orders, for kernel K in Q32<F> raw words; w[o] is the weight of the group's row of
+// order o, e0 is E₀ of the joint's σ². Every sum gets the very terms a row on its own
+// would add.
+template <KernelType K, int Highest, int F>
+MQRBF_ALWAYS_INLINE void accumulate_power_group(std::int32_t t, std::int32_t c, const std::int32_t* w, unsigned orders,
+                                                std::uint64_t sigma_sq, int e0, Sums& sums) {
   constexpr PowerKernel P = kPower<K>;
-  constexpr int kHighest = Order + 3;
+  constexpr int kHighest = Highest + 3;
   std::int32_t r = 0;
   if (__builtin_sub_overflow(t, c, &r)) r = t < 0 ? -std::numeric_limits<std::int32_t>::max() : std::numeric_limits<std::int32_t>::max();
   // r² ≤ 2^62 and σ² < 2^62, so u < 2^63; σ > 0 (init), so u ≥ 1.
@@ -264,11 +268,13 @@ MQRBF_ALWAYS_INLINE void accumulate_power_term(std::int32_t t, std::int32_t c, s
     }
   }
 
-  if constexpr (K == KernelType::multiquadric && Order == 0) {
-    // √u = √M · 2^(E−F), √M = M·Y with 30 fraction bits.
-    const std::uint64_t root_wide = (static_cast<std::uint64_t>(m) * static_cast<std::uint32_t>(y) + (1u << 30)) >> 31;
-    const auto root = static_cast<std::int32_t>(root_wide < 0x7FFFFFFFu ? root_wide : 0x7FFFFFFFu);
-    sums.value += scaled_term(wide_mul(w, root), 30 + F - E - kAccumulatorBits);
+  if constexpr (K == KernelType::multiquadric) {
+    if ((orders & 1u) != 0) {
+      // √u = √M · 2^(E−F), √M = M·Y with 30 fraction bits.
+      const std::uint64_t root_wide = (static_cast<std::uint64_t>(m) * static_cast<std::uint32_t>(y) + (1u << 30)) >> 31;
+      const auto root = static_cast<std::int32_t>(root_wide < 0x7FFFFFFFu ? root_wide : 0x7FFFFFFFu);
+      sums.value += scaled_term(wide_mul(w[0], root), 30 + F - E - kAccumulatorBits);
+    }
   }
 
   // G = Y · 2^(E₀−E) with 31 fraction bits (E ≥ E₀ as u ≥ σ²), and its powers.
@@ -280,13 +286,22 @@ MQRBF_ALWAYS_INLINE void accumulate_power_term(std::int32_t t, std::int32_t c, s
 #pragma GCC unroll 8
   for (int i = 2; i <= kTopPower; ++i) g_power[i] = mul_round(g_power[i - 1], g, 31);
 
-#pragma GCC unroll 4
-  for (int i = 0; i < 4; ++i) {
-    const int k = Order + i;
+  // D_k · G^(k + g_offset), the same for every order that needs it.
+  std::int32_t product[static_cast<std::size_t>(kHighest + 1)]{};
+#pragma GCC unroll 8
+  for (int k = 0; k <= kHighest; ++k) {
     const int power = k + P.g_offset;
-    if (power < 0) continue;  // the value, above
-    const std::int32_t product = power == 0 ? d[k] : mul_round(d[k], g_power[power], 31);
-    sums.term[Order][i] += wide_mul(w, product);
+    if (power >= 0) product[k] = power == 0 ? d[k] : mul_round(d[k], g_power[power], 31);
+  }
+#pragma GCC unroll 4
+  for (int order = 0; order <= Highest; ++order) {
+    if (((orders >> order) & 1u) == 0) continue;
+#pragma GCC unroll 4
+    for (int i = 0; i < 4; ++i) {
+      const int k = order + i;
+      if (k + P.g_offset < 0) continue;  // the value, above
+      sums.term[order][i] += wide_mul(w[order], product[k]);
+    }
   }
 }
 
@@ -368,6 +383,7 @@ class Evaluator {
     if constexpr (kRawFixed) {
       row_orders_ = 0;
       for (std::size_t row = 0; row < blob.row_count; ++row) row_orders_ |= 1u << (blob.order(row) & 3u);
+      group_rows(blob);
       for (std::size_t joint = 0; joint < blob.joint_count; ++joint) {
         const std::int32_t sigma = load(blob.layout.sigma, joint).v[0].raw();
         if (sigma <= 0) return StatusCode::invalid_argument;  // parse_blob: σ > 0
@@ -416,6 +432,32 @@ class Evaluator {
     Lane lane;
     std::memcpy(lane.v, view_.data + offset + index * sizeof(Scalar), sizeof lane.v);
     return lane;
+  }
+
+  // 32-bit fixed point: rows whose centres are the same in every joint, at most one of
+  // each order, form a group that evaluates the kernel once (accumulate_power_group).
+  void group_rows(const BlobView& blob) {
+    group_count_ = 0;
+    for (std::size_t row = 0; row < blob.row_count; ++row) {
+      const auto order = static_cast<unsigned>(blob.order(row) & 3u);
+      std::size_t index = 0;
+      for (; index < group_count_; ++index) {
+        RowGroup& group = row_groups_[index];
+        if ((group.orders >> order) & 1u) continue;
+        bool same = true;
+        for (std::size_t joint = 0; joint < blob.joint_count && same; ++joint) {
+          same = load_raw(blob.layout.centers, group.row[group.lowest] * blob.lane_stride + joint) ==
+                 load_raw(blob.layout.centers, row * blob.lane_stride + joint);
+        }
+        if (same) break;
+      }
+      if (index == group_count_) row_groups_[group_count_++] = RowGroup{{}, 0, static_cast<std::uint8_t>(order), 0};
+      RowGroup& group = row_groups_[index];
+      group.row[order] = static_cast<std::uint8_t>(row);
+      group.orders = static_cast<std::uint8_t>(group.orders | (1u << order));
+      if (order < group.lowest) group.lowest = static_cast<std::uint8_t>(order);
+      if (order > group.highest) group.highest = static_cast<std::uint8_t>(order);
+    }
   }
 
   static void hold(const std::array<Scalar, kMaxJoints>& q, Setpoints<Scalar>& out) {
@@ -477,14 +519,18 @@ class Evaluator {
       fixed_evaluation::Sums sums;
       const std::uint64_t sigma_sq = sigma_sq_[joint];
       const int e0 = sigma_exponent_[joint];
-      for (std::size_t row = 0; row < view_.row_count; ++row) {
-        const std::int32_t c = load_raw(view_.layout.centers, row * stride + joint);
-        const std::int32_t w = load_raw(view_.layout.weights, row * stride + joint);
-        switch (view_.order(row)) {
-          case 0: fixed_evaluation::accumulate_power_term<K, 0, F>(time, c, w, sigma_sq, e0, sums); break;
-          case 1: fixed_evaluation::accumulate_power_term<K, 1, F>(time, c, w, sigma_sq, e0, sums); break;
-          case 2: fixed_evaluation::accumulate_power_term<K, 2, F>(time, c, w, sigma_sq, e0, sums); break;
-          default: fixed_evaluation::accumulate_power_term<K, 3, F>(time, c, w, sigma_sq, e0, sums); break;
+      for (std::size_t index = 0; index < group_count_; ++index) {
+        const RowGroup& group = row_groups_[index];
+        const std::int32_t c = load_raw(view_.layout.centers, group.row[group.lowest] * stride + joint);
+        std::int32_t w[4]{};
+        for (unsigned order = group.lowest; order <= group.highest; ++order) {
+          if ((group.orders >> order) & 1u) w[order] = load_raw(view_.layout.weights, group.row[order] * stride + joint);
+        }
+        switch (group.highest) {
+          case 0: fixed_evaluation::accumulate_power_group<K, 0, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
+          case 1: fixed_evaluation::accumulate_power_group<K, 1, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
+          case 2: fixed_evaluation::accumulate_power_group<K, 2, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
+          default: fixed_evaluation::accumulate_power_group<K, 3, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
         }
       }
       std::int32_t raw[4];
@@ -533,6 +579,15 @@ class Evaluator {
   std::uint64_t sigma_sq_[kMaxJoints]{};
   int sigma_exponent_[kMaxJoints]{};
   unsigned row_orders_ = 0;  // bit o: the blob has rows of order o
+  struct RowGroup {
+    std::uint8_t row[4];  // the group's row of order o, if bit o of orders is set
+    std::uint8_t orders;
+    std::uint8_t lowest;
+    std::uint8_t highest;
+  };
+  static_assert(kMaxTermsPerJoint <= 255);
+  RowGroup row_groups_[kMaxTermsPerJoint]{};
+  std::size_t group_count_ = 0;
   std::array<Scalar, kMaxJoints> start_q_{};
   std::array<Scalar, kMaxJoints> end_q_{};
   bool ready_ = false;
