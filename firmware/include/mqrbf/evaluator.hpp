@@ -111,7 +111,7 @@ namespace fixed_evaluation {
 // Fixed operators would clamp and round every product (those checks were 90 % of the
 // instructions on a Cortex-M4). Per term:
 //   - u exactly, in 64 bits (2F fraction bits), normalised to u = M · 4^E (M in [1, 4));
-//   - Y = 1/√M by the Newton iteration of fixed_point.hpp (a table seed, two steps of
+//   - Y = 1/√M by fixed_point.hpp's rsqrt_one_step (a quadratic seed, one Newton step of
 //     32×32-bit multiplies), so that g = 1/√u = Y · 2^(F−E) with no division anywhere;
 //   - the dimensionless s = r·g (|s| < 1) and h = σ²/u = 1 − s²; every derivative is
 //     φ^(k) = D_k(s) · g^(k−2p), where D_{k+1} = 2(p−k)·s·D_k + k(2p−k+1)·D_{k−1}
@@ -212,9 +212,18 @@ struct Normalized {
   std::uint32_t m;
   int e;
 };
+// The top 32 bits of u · 4^(16−e) with u in [4^(e−1), 4^e), on 32-bit words: a 64-bit
+// variable shift is a dozen instructions on a Cortex-M.
 MQRBF_ALWAYS_INLINE constexpr Normalized normalize(std::uint64_t u) {
-  const int e = (static_cast<int>(std::bit_width(u)) + 1) / 2;  // u in [4^(e−1), 4^e)
-  return {static_cast<std::uint32_t>((u << (64 - 2 * e)) >> 32), e - 1};
+  const auto hi = static_cast<std::uint32_t>(u >> 32);
+  const auto lo = static_cast<std::uint32_t>(u);
+  if (hi != 0) [[likely]] {
+    const int e = (65 - std::countl_zero(hi)) / 2;  // 17 … 32
+    const int a = 64 - 2 * e;                       // 0 … 30
+    return {(hi << a) | ((lo >> 1) >> (31 - a)), e - 1};
+  }
+  const int e = (33 - std::countl_zero(lo)) / 2;  // 1 … 16 (u ≥ 1)
+  return {lo << (32 - 2 * e), e - 1};
 }
 
 // One joint's sums: the value sum of the multiquadric (kAccumulatorBits more fraction
@@ -240,10 +249,12 @@ MQRBF_ALWAYS_INLINE void accumulate_power_group(std::int32_t t, std::int32_t c, 
   // r² ≤ 2^62 and σ² < 2^62, so u < 2^63; σ > 0 (init), so u ≥ 1.
   const std::uint64_t u = static_cast<std::uint64_t>(static_cast<std::int64_t>(r) * r) + sigma_sq;
   const auto [m, E] = normalize(u);
-  const std::uint64_t y_wide = fixed_detail::rsqrt_normalized<32>(m);  // Y · 2^31, in (2^30, 2^31]
+  const std::uint64_t y_wide = fixed_detail::rsqrt_one_step(m);  // Y · 2^31, in (2^30, 2^31]
   const auto y = static_cast<std::int32_t>(y_wide < 0x7FFFFFFFu ? y_wide : 0x7FFFFFFFu);
-  // s = r·g = r·Y·2^(−31−E), with 30 fraction bits: |s| < 1.
-  const auto s = static_cast<std::int32_t>(((wide_mul(r, y) >> E) + 1) >> 1);
+  // s = r·g = r·Y·2^(−31−E), with 30 fraction bits: |s| < 1. |r| < 2^(E+1), so for
+  // E ≤ 30 r·2^(30−E) is exact in 32 bits and s one rounded 32×32 product.
+  const auto s = E <= 30 ? mul_round(r * (std::int32_t{1} << (30 - E)), y, 31)
+                         : static_cast<std::int32_t>(((wide_mul(r, y) >> E) + 1) >> 1);
 
   std::int32_t d[static_cast<std::size_t>(kHighest + 1)]{};  // D_k with d_bits(P, k) fraction bits
   if constexpr (P.base == 2) {
@@ -428,6 +439,14 @@ class Evaluator {
   }
 
  private:
+  // 32-bit fixed point: rows of one centre (group_rows).
+  struct RowGroup {
+    std::uint8_t row[4];  // the group's row of order o, if bit o of orders is set
+    std::uint8_t orders;
+    std::uint8_t highest;
+  };
+  static_assert(kMaxTermsPerJoint <= 255);
+
   MQRBF_ALWAYS_INLINE Lane load(std::size_t offset, std::size_t index) const {
     Lane lane;
     std::memcpy(lane.v, view_.data + offset + index * sizeof(Scalar), sizeof lane.v);
@@ -446,16 +465,15 @@ class Evaluator {
         if ((group.orders >> order) & 1u) continue;
         bool same = true;
         for (std::size_t joint = 0; joint < blob.joint_count && same; ++joint) {
-          same = load_raw(blob.layout.centers, group.row[group.lowest] * blob.lane_stride + joint) ==
+          same = load_raw(blob.layout.centers, group.row[group.highest] * blob.lane_stride + joint) ==
                  load_raw(blob.layout.centers, row * blob.lane_stride + joint);
         }
         if (same) break;
       }
-      if (index == group_count_) row_groups_[group_count_++] = RowGroup{{}, 0, static_cast<std::uint8_t>(order), 0};
+      if (index == group_count_) row_groups_[group_count_++] = RowGroup{{}, 0, static_cast<std::uint8_t>(order)};
       RowGroup& group = row_groups_[index];
       group.row[order] = static_cast<std::uint8_t>(row);
       group.orders = static_cast<std::uint8_t>(group.orders | (1u << order));
-      if (order < group.lowest) group.lowest = static_cast<std::uint8_t>(order);
       if (order > group.highest) group.highest = static_cast<std::uint8_t>(order);
     }
   }
@@ -508,12 +526,25 @@ class Evaluator {
     return raw;
   }
 
+  // The weights and the centre of a group's rows in one joint; Highest is its highest order.
+  template <KernelType K, int Highest>
+  MQRBF_ALWAYS_INLINE void accumulate_group(std::int32_t time, const RowGroup& group, std::size_t joint, std::uint64_t sigma_sq,
+                                            int e0, fixed_evaluation::Sums& sums) const {
+    const std::size_t stride = view_.lane_stride;
+    std::int32_t w[4]{};
+#pragma GCC unroll 4
+    for (int order = 0; order <= Highest; ++order) {
+      if ((group.orders >> order) & 1u) w[order] = load_raw(view_.layout.weights, group.row[order] * stride + joint);
+    }
+    const std::int32_t c = load_raw(view_.layout.centers, group.row[Highest] * stride + joint);
+    fixed_evaluation::accumulate_power_group<K, Highest, Scalar::kFractionBits>(time, c, w, group.orders, sigma_sq, e0, sums);
+  }
+
   // Joint by joint: a scalar target has no lanes to fill, so the padding joints of the
   // last group cost nothing.
   template <KernelType K>
   void evaluate_raw_fixed(Scalar t, Setpoints<Scalar>& out) const {
     constexpr int F = Scalar::kFractionBits;
-    const std::size_t stride = view_.lane_stride;
     const std::int32_t time = t.raw();
     for (std::size_t joint = 0; joint < view_.joint_count; ++joint) {
       fixed_evaluation::Sums sums;
@@ -521,16 +552,11 @@ class Evaluator {
       const int e0 = sigma_exponent_[joint];
       for (std::size_t index = 0; index < group_count_; ++index) {
         const RowGroup& group = row_groups_[index];
-        const std::int32_t c = load_raw(view_.layout.centers, group.row[group.lowest] * stride + joint);
-        std::int32_t w[4]{};
-        for (unsigned order = group.lowest; order <= group.highest; ++order) {
-          if ((group.orders >> order) & 1u) w[order] = load_raw(view_.layout.weights, group.row[order] * stride + joint);
-        }
         switch (group.highest) {
-          case 0: fixed_evaluation::accumulate_power_group<K, 0, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
-          case 1: fixed_evaluation::accumulate_power_group<K, 1, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
-          case 2: fixed_evaluation::accumulate_power_group<K, 2, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
-          default: fixed_evaluation::accumulate_power_group<K, 3, F>(time, c, w, group.orders, sigma_sq, e0, sums); break;
+          case 0: accumulate_group<K, 0>(time, group, joint, sigma_sq, e0, sums); break;
+          case 1: accumulate_group<K, 1>(time, group, joint, sigma_sq, e0, sums); break;
+          case 2: accumulate_group<K, 2>(time, group, joint, sigma_sq, e0, sums); break;
+          default: accumulate_group<K, 3>(time, group, joint, sigma_sq, e0, sums); break;
         }
       }
       std::int32_t raw[4];
@@ -579,13 +605,6 @@ class Evaluator {
   std::uint64_t sigma_sq_[kMaxJoints]{};
   int sigma_exponent_[kMaxJoints]{};
   unsigned row_orders_ = 0;  // bit o: the blob has rows of order o
-  struct RowGroup {
-    std::uint8_t row[4];  // the group's row of order o, if bit o of orders is set
-    std::uint8_t orders;
-    std::uint8_t lowest;
-    std::uint8_t highest;
-  };
-  static_assert(kMaxTermsPerJoint <= 255);
   RowGroup row_groups_[kMaxTermsPerJoint]{};
   std::size_t group_count_ = 0;
   std::array<Scalar, kMaxJoints> start_q_{};

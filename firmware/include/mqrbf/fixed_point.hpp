@@ -213,6 +213,45 @@ constexpr std::uint64_t rsqrt_normalized(std::uint64_t m) {
   return y;
 }
 
+// The evaluator's 1/√m (fixed_evaluation, evaluator.hpp): m in [2^30, 2^32) (30
+// fraction bits), 1/√m with 31 fraction bits from one Newton step instead of two. Its
+// seed, on each of the 48 sixteenth-intervals [(i + 16)/16, (i + 17)/16) of [1, 4), is
+// the parabola c0 − c1·d + c2·d² (d = m − (i + 16)/16) through 1/√m at the interval's
+// three Chebyshev nodes: relative error below 2^−18.7, so that the step's own error
+// (1.5·e² < 2^−36) is far below its rounding. Measured over every 101st m: within
+// 1.25 units of 2^−31 of 1/√m, as rsqrt_normalized<32> (1.42), but on other m; the Fixed
+// functions keep rsqrt_normalized, whose results their ulp bounds were measured on.
+// c0 has 31 fraction bits, c1 and c2 32.
+struct RsqrtQuadraticSeed {
+  std::uint32_t c0;
+  std::uint32_t c1;
+  std::uint32_t c2;
+};
+inline constexpr RsqrtQuadraticSeed kRsqrtQuadraticSeed[48] = {
+    {2147478923u, 2144753734u, 1492105010u}, {2083361316u, 1958596426u, 1287923003u}, {2024663844u, 1797881074u, 1120818514u},
+    {1970663527u, 1657994325u, 982563763u}, {1920765569u, 1535344945u, 867057202u}, {1874475545u, 1427100129u, 769703409u},
+    {1831378625u, 1330998576u, 686992660u}, {1791123819u, 1245215661u, 616210315u}, {1753411883u, 1168264638u, 555232409u},
+    {1717985899u, 1098923215u, 502379558u}, {1684623883u, 1036178259u, 456311026u}, {1653132901u, 979183667u, 415946883u},
+    {1623344361u, 927227903u, 380410105u}, {1595110198u, 879708743u, 348983008u}, {1568299771u, 836113425u, 321074135u},
+    {1542797312u, 796002935u, 296192833u}, {1518499815u, 758999440u, 273929561u}, {1495315288u, 724776189u, 253940506u},
+    {1473161277u, 693049312u, 235935470u}, {1451963635u, 663571147u, 219668265u}, {1431655476u, 636124742u, 204929035u},
+    {1412176285u, 610519334u, 191538085u}, {1393471157u, 586586581u, 179340891u}, {1375490149u, 564177429u, 168204033u},
+    {1358187713u, 543159473u, 158011876u}, {1341522215u, 523414743u, 148663831u}, {1325455514u, 504837823u, 140072098u},
+    {1309952588u, 487334262u, 132159785u}, {1294981220u, 470819204u, 124859343u}, {1280511711u, 455216228u, 118111253u},
+    {1266516636u, 440456345u, 111862923u}, {1252970622u, 426477132u, 106067756u}, {1239850156u, 413221985u, 100684353u},
+    {1227133414u, 400639469u, 95675848u}, {1214800108u, 388682753u, 91009331u}, {1202831347u, 377309115u, 86655354u},
+    {1191209520u, 366479513u, 82587510u}, {1179918184u, 356158202u, 78782068u}, {1168941967u, 346312398u, 75217660u},
+    {1158266478u, 336911991u, 71875008u}, {1147878231u, 327929275u, 68736682u}, {1137764573u, 319338723u, 65786902u},
+    {1127913615u, 311116778u, 63011348u}, {1118314178u, 303241672u, 60397011u}, {1108955738u, 295693263u, 57932047u},
+    {1099828378u, 288452886u, 55605659u}, {1090922740u, 281503229u, 53407991u}, {1082229992u, 274828207u, 51330028u}};
+constexpr std::uint32_t rsqrt_one_step(std::uint32_t m) {
+  const RsqrtQuadraticSeed seed = kRsqrtQuadraticSeed[(m >> 26) - 16];
+  const std::uint32_t dm = m & ((std::uint32_t{1} << 26) - 1u);          // m − (i + 16)/16, < 2^26
+  const std::uint32_t slope = seed.c1 - mul_shift32(seed.c2, dm, 30);  // c1 − c2·d > 0, 32 fraction bits
+  const std::uint32_t y = seed.c0 - mul_shift32(slope, dm, 31);        // 31 fraction bits
+  return static_cast<std::uint32_t>(rsqrt_newton_step<32>(m, y));
+}
+
 inline constexpr std::uint64_t kLog2eQ61 = 0x2e2a8eca5705fc2fu;  // log2(e) · 2^61
 inline constexpr std::uint64_t kLn2Q64 = 0xb17217f7d1cf79acu;    // ln(2) · 2^64
 
