@@ -17,7 +17,8 @@
 //   Evaluator<Scalar> of a number format left out of the build does not compile.
 // - sample() reads the blob's numbers in place (no copy, no allocation, no exception),
 //   in a loop over the basis rows and the groups of four joints only: its run time does
-//   not depend on t or on the data. Time is tick × period in integer nanoseconds, so
+//   not depend on t or on the numbers (32-bit fixed point's, on which rows share a
+//   centre: fixed once per blob by init). Time is tick × period in integer nanoseconds, so
 //   rounding never accumulates over a long run; it is converted to Scalar once per call.
 // - Outside [0, T] it holds the end state: the position at the nearer end, zero
 //   velocity, acceleration and jerk. It never extrapolates.
