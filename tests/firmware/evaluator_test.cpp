@@ -104,9 +104,8 @@ TEST(Evaluator, FixedPointGaussian) {
 //     is): the words hold D_k · G^m (G = g in that scale) to 2^−26 and √u to 2^−30, and
 //     the products and the recurrence's steps add up to a few of those roundings.
 template <KernelType K>
-void expect_q32_within_resolution(const planner::Plan& plan, const char* what) {
+void expect_q32_within_resolution(const std::vector<std::byte>& bytes, const char* what) {
   using Q = Q32<21>;
-  const std::vector<std::byte> bytes = blob_of(plan, {ScalarFormat::q32, Q::kFractionBits});
   const BlobView view = parse_or_fail(bytes);
   Evaluator<Q> evaluator;
   ASSERT_TRUE(evaluator.init(view, kMillisecond).ok());
@@ -155,6 +154,11 @@ void expect_q32_within_resolution(const planner::Plan& plan, const char* what) {
   std::printf("%s: worst error %.2f ulp, %.2f of the bound\n", what, worst_ulp, worst_ratio);
 }
 
+template <KernelType K>
+void expect_q32_within_resolution(const planner::Plan& plan, const char* what) {
+  expect_q32_within_resolution<K>(blob_of(plan, {ScalarFormat::q32, 21}), what);
+}
+
 TEST(Evaluator, Q32IsWithinItsResolutionOfDoubleOnTheSameNumbers) {
   expect_q32_within_resolution<KernelType::multiquadric>(puma_plan(Form::hermite), "PUMA, MQ");
   for (KernelType kernel : {KernelType::inverse_multiquadric, KernelType::inverse_quadric}) {
@@ -168,6 +172,31 @@ TEST(Evaluator, Q32IsWithinItsResolutionOfDoubleOnTheSameNumbers) {
       expect_q32_within_resolution<KernelType::inverse_quadric>(plan, "single link, IQ");
     }
   }
+}
+
+// 32-bit fixed point evaluates the rows that share a centre in every joint once
+// (evaluator.hpp, group_rows): a centre shared by all joints but one, and a second row of
+// an order at a centre, must each be evaluated on their own, within the same bound.
+TEST(Evaluator, Q32RowsShareACentreOnlyWhereEveryJointHasIt) {
+  const planner::BlobContents puma = contents_of(puma_plan(Form::hermite), {ScalarFormat::q32, 21});
+  ASSERT_GE(puma.orders.size(), 5u);
+  ASSERT_EQ(puma.orders[3], 0u);
+  ASSERT_EQ(puma.orders[4], 1u);
+  ASSERT_EQ(puma.centers[4][2], puma.centers[0][2]);  // the order-1 row at t = 0 shares row 0's centre
+
+  planner::BlobContents moved = puma;
+  moved.centers[4][2] += 0.01;  // joint 3's order-1 row 10 ms off: that row is a group of its own
+  expect_q32_within_resolution<KernelType::multiquadric>(encode(moved), "PUMA, one centre moved");
+
+  planner::BlobContents doubled = puma;  // a second order-0 row at t = 0, after the others of order 0
+  auto insert_row = [&](auto& rows, auto row) { rows.insert(rows.begin() + 4, row); };
+  insert_row(doubled.orders, std::uint8_t{0});
+  insert_row(doubled.centers, puma.centers[0]);
+  std::vector<double> weights = puma.weights[0];
+  for (double& w : weights) w *= -0.5;
+  insert_row(doubled.weights, weights);
+  expect_q32_within_resolution<KernelType::multiquadric>(encode(doubled), "PUMA, two rows of order 0 at t = 0");
+
 }
 
 TEST(Evaluator, HoldsTheEndStateOutsideTheMotion) {
