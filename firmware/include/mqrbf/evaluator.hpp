@@ -463,7 +463,7 @@ class Evaluator {
       std::size_t index = 0;
       for (; index < group_count_; ++index) {
         RowGroup& group = row_groups_[index];
-        if ((group.orders >> order) & 1u) continue;
+        if (((unsigned{group.orders} >> order) & 1u) != 0) continue;
         bool same = true;
         for (std::size_t joint = 0; joint < blob.joint_count && same; ++joint) {
           same = load_raw(blob.layout.centers, group.row[group.highest] * blob.lane_stride + joint) ==
@@ -535,7 +535,9 @@ class Evaluator {
     std::int32_t w[4]{};
 #pragma GCC unroll 4
     for (int order = 0; order <= Highest; ++order) {
-      if ((group.orders >> order) & 1u) w[order] = load_raw(view_.layout.weights, group.row[order] * stride + joint);
+      if (((unsigned{group.orders} >> order) & 1u) != 0) {
+        w[order] = load_raw(view_.layout.weights, group.row[order] * stride + joint);
+      }
     }
     const std::int32_t c = load_raw(view_.layout.centers, group.row[Highest] * stride + joint);
     fixed_evaluation::accumulate_power_group<K, Highest, Scalar::kFractionBits>(time, c, w, group.orders, sigma_sq, e0, sums);
