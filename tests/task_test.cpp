@@ -446,7 +446,7 @@ TEST(TaskValidation, ShapesThatDisagreeAreBadInputNamingTheField) {
       {"an interval too many", [](Task& t) { t.intervals.push_back(1.0); }, "intervals: expected 3 values, got 4"},
       {"a NaN waypoint", [](Task& t) { t.waypoints(1, 2) = std::nan(""); }, "waypoints: not every value is a finite"},
       {"a negative velocity limit", [](Task& t) { t.limits->velocity[3] = -1.0; },
-       "limits.velocity[3]: must be a positive finite number"},
+       "limits.velocity[3]: must be a finite number >= 0"},
       {"one knot", [](Task& t) { t.waypoints.conservativeResize(1, Eigen::NoChange); },
        "waypoints: expected at least 2 rows"},
       {"two joints of one name", [](Task& t) { t.joints[4] = t.joints[1]; }, "joints[4]: duplicate joint name"},

@@ -529,28 +529,31 @@ Result<bool> validate(const Task& task) {
                                 count(joints) + " joints");
   }
   if (!task.waypoints.allFinite()) return bad("waypoints", "not every value is a finite number");
-  const auto positive_list = [&](const std::string& field, const std::vector<double>& values,
-                                 std::size_t expected) -> Result<bool> {
+  // As in a task file: intervals and σ > 0; a limit may be 0 (then the planner says
+  // which joint cannot move: infeasible, not bad input).
+  const auto list_of = [&](const std::string& field, const std::vector<double>& values, std::size_t expected,
+                           bool zero_allowed) -> Result<bool> {
     if (values.size() != expected) {
       return bad(field, "expected " + count(expected) + " values, got " + count(values.size()));
     }
     for (std::size_t i = 0; i < values.size(); ++i) {
-      if (!(values[i] > 0.0) || !std::isfinite(values[i])) {
-        return bad(field + "[" + count(i) + "]", "must be a positive finite number");
+      if (!(values[i] > 0.0 || (zero_allowed && values[i] == 0.0)) || !std::isfinite(values[i])) {
+        return bad(field + "[" + count(i) + "]", zero_allowed ? "must be a finite number >= 0"
+                                                              : "must be a positive finite number");
       }
     }
     return true;
   };
   if (!task.intervals.empty()) {
-    if (Result<bool> ok = positive_list("intervals", task.intervals, knots - 1); !ok) return ok;
+    if (Result<bool> ok = list_of("intervals", task.intervals, knots - 1, false); !ok) return ok;
   }
   if (!task.sigma.empty()) {
-    if (Result<bool> ok = positive_list("sigma", task.sigma, joints); !ok) return ok;
+    if (Result<bool> ok = list_of("sigma", task.sigma, joints, false); !ok) return ok;
   }
   if (task.limits) {
     static constexpr const char* kNames[] = {"limits.velocity", "limits.acceleration", "limits.jerk"};
     for (int k = 1; k <= 3; ++k) {
-      if (Result<bool> ok = positive_list(kNames[k - 1], task.limits->of_order(k), joints); !ok) return ok;
+      if (Result<bool> ok = list_of(kNames[k - 1], task.limits->of_order(k), joints, true); !ok) return ok;
     }
   }
   for (const auto& [end, name] : {std::pair{&task.boundary.start, "boundary.start"}, {&task.boundary.end, "boundary.end"}}) {
