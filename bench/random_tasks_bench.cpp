@@ -70,6 +70,16 @@ planner::Task in_radians(planner::Task task) {
   return converted(in_degrees(std::move(task)), planner::Units::rad, std::numbers::pi / 180.0);
 }
 
+// "null" when time scaling is exact (every prescribed end value 0), else "moving".
+std::string ends_kind(const planner::Task& task) {
+  for (const planner::EndConditions* end : {&task.boundary.start, &task.boundary.end}) {
+    for (const std::optional<double>* x : {&end->velocity, &end->acceleration, &end->jerk}) {
+      if (*x && **x != 0.0) return "moving";
+    }
+  }
+  return "null";
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -78,7 +88,7 @@ int main(int argc, char** argv) {
   int planned = 0, certified = 0, optimal = 0, ill_conditioned = 0, infeasible = 0;
   int fixed_tried = 0, fixed_planned = 0, fixed_certified = 0;
   int units_tried = 0, units_agree = 0;
-  double worst_sampled = 0.0, worst_difference = 0.0, worst_beaten = 0.0;
+  double worst_sampled = 0.0, worst_difference = 0.0;
   std::vector<double> min_time_seconds, fixed_seconds;
   std::vector<std::string> failures;
   for (int index = 0; index < tasks; ++index) {
@@ -105,17 +115,18 @@ int main(int argc, char** argv) {
     worst_difference = std::max(worst_difference, check.worst_difference);
 
     // Probes: a fixed-T plan 0.5 % shorter, and the plan itself compressed by 0.5 %.
-    bool beaten = false;
     const planner::Result<planner::Optimized> shorter =
         planner::optimize(task, Objective{Objective::Mode::total_time, 0.0, 1.0, 0.995 * T});
-    if (shorter && safe(task, shorter->trajectory)) beaten = true;
+    const bool replanned = shorter && safe(task, shorter->trajectory);
     planner::Candidate compressed = fastest->parameters;
     planner::stretch(compressed, 0.995);
     const planner::Result<planner::Trajectory> squeezed =
         planner::interpolate(planner::interpolation_problem(task, compressed.intervals, compressed.sigma));
-    if (squeezed && safe(task, *squeezed)) beaten = true;
-    if (!beaten) ++optimal;
-    else worst_beaten = std::max(worst_beaten, 1.0);
+    const bool squeezable = squeezed && safe(task, *squeezed);
+    if (!replanned && !squeezable) ++optimal;
+    else failures.push_back(task.source + ": beaten by " + (replanned ? "the fixed-T plan at 0.995 T" : "") +
+                            (replanned && squeezable ? " and " : "") + (squeezable ? "compression by 0.5 %" : "") +
+                            " (ends " + ends_kind(task) + ", T = " + std::to_string(T) + ")");
 
     // A fixed T above a known feasible one must plan.
     ++fixed_tried;
