@@ -225,7 +225,8 @@ TEST(ProblemGradients, MatchFiniteDifferences) {
   options.analysis = {400, 8};
   std::vector<double> x = task.intervals;
   x.insert(x.end(), task.sigma.begin(), task.sigma.end());
-  for (const Objective& objective : {total_time(9.0971), Objective{Objective::Mode::weighted, 1.0, 0.1, 0.0}}) {
+  for (const Objective& objective : {total_time(9.0971), Objective{Objective::Mode::weighted, 1.0, 0.1, 0.0},
+                                     Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}}) {
     const ProblemPoint base = evaluate_problem(task, objective, options, x);
     const std::size_t n = x.size();
     for (std::size_t p = 0; p < n; ++p) {
@@ -388,6 +389,74 @@ TEST(Issue11, UnitsAndTimeScaleDoNotChangeThePlan) {
     EXPECT_NEAR(c->parameters.sigma[j] / (10 * T), a->parameters.sigma[j] / T, 1e-5);
   }
   EXPECT_LE(T, 8.702);  // issue 11's acceptance
+}
+
+// With every prescribed end value 0, stretching a plan in time by s scales its k-th
+// derivative by 1/s^k, so the shortest T of its shape is T·max over joints and k of
+// (peak_k / limit_k)^(1/k): a minimum-time plan must sit on that bound, up to the
+// planning margin (a plan further inside its limits could be compressed; one outside
+// breaks them). The peaks here come from dense sampling of the plan, not the verdict.
+double sampled_time_scale(const Task& task, const Trajectory& trajectory) {
+  double scale = 0.0;
+  for (int j = 0; j < trajectory.joint_count(); ++j) {
+    for (int k = 1; k <= 3; ++k) {
+      const double limit = task.limits->of_order(k)[static_cast<std::size_t>(j)];
+      double peak = 0.0;
+      for (std::size_t i = 0; i + 1 < trajectory.knots.size(); ++i) {
+        const double a = trajectory.knots[i];
+        const double h = trajectory.knots[i + 1] - a;
+        for (int s = 0; s <= 2000; ++s) peak = std::max(peak, std::abs(trajectory.derivative(j, k, a + h * s / 2000)));
+      }
+      scale = std::max(scale, std::pow(peak / limit, 1.0 / k));
+    }
+  }
+  return scale;
+}
+
+bool ends_scale_in_time(const Task& task) {
+  for (const EndConditions* end : {&task.boundary.start, &task.boundary.end}) {
+    for (int k = 1; k <= 3; ++k) {
+      if (end->of_order(k) && *end->of_order(k) != 0.0) return false;
+    }
+  }
+  return true;
+}
+
+TEST(Issue11, MinimumTimeSitsOnItsBindingLimitWhereTimeScales) {
+  int checked = 0;
+  for (int index = 0; index < 40 && checked < 8; ++index) {
+    const Task task = testing::random_task(7, index);
+    if (!ends_scale_in_time(task) || task.knot_count() > 6) continue;
+    const Result<Optimized> result = optimize(task, min_time());
+    if (!result) continue;  // a task no stretch can meet (its own test elsewhere)
+    ++checked;
+    const double scale = sampled_time_scale(task, result->trajectory);
+    EXPECT_LE(scale, 1.0) << task.source;
+    EXPECT_GE(scale, 1.0 - 2.0 * kPlanningMargin) << task.source << ": compressible to " << scale << " T";
+  }
+  EXPECT_GE(checked, 6);
+  const Task puma = load_example("puma560.yaml");
+  const Result<Optimized> fastest = optimize(puma, min_time());
+  ASSERT_TRUE(fastest) << fastest.error().message;
+  const double scale = sampled_time_scale(puma, fastest->trajectory);
+  EXPECT_LE(scale, 1.0);
+  EXPECT_GE(scale, 1.0 - 2.0 * kPlanningMargin);
+}
+
+// Issue 11's acceptance on the PUMA task with the command line's default of 4 starts:
+// minimum time ≤ 8.702 s, and JM at the paper's T = 9.0971 s ≤ 172.62 (Hermite form).
+TEST(Issue11, PumaAcceptanceNumbersWithTheDefaultStarts) {
+  const Task task = load_example("puma560.yaml");
+  OptimizeOptions options;
+  options.starts = 4;
+  const Result<Optimized> fastest = optimize(task, min_time(), options);
+  ASSERT_TRUE(fastest) << fastest.error().message;
+  EXPECT_LE(fastest->trajectory.duration(), 8.702);
+  EXPECT_TRUE(certify(fastest->trajectory, task).safe());
+  const Result<Optimized> smooth = optimize(task, total_time(9.0971), options);
+  ASSERT_TRUE(smooth) << smooth.error().message;
+  EXPECT_LE(analyze(smooth->trajectory).jerk_index, 172.62);
+  EXPECT_TRUE(certify(smooth->trajectory, task).safe());
 }
 
 }  // namespace

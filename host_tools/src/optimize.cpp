@@ -223,6 +223,7 @@ class Problem {
         }
       }
 
+      if (objective_.mode == Objective::Mode::min_time) continue;  // JM is not needed
       // JM_j = √(I/T), I = ∫ q'''² dt; dI/dp = ∫ 2 q''' ∂q'''/∂p dt + q'''(T)²·dT/dp.
       double integral = 0.0;
       std::vector<double> integral_gradient(static_cast<std::size_t>(intervals_ + 1), 0.0);
@@ -914,7 +915,9 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // limit is met exactly; then, while a fixed-T plan a little shorter exists (the JM
 // problem moves the shape, not only T), take it and compress again. Every step is
 // certified; the shortest wins.
-void shorten(const Task& task, const OptimizeOptions& options, Optimized& best, int& evaluations) {
+void shorten(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
+             int& evaluations) {
+  constexpr double kFirstStep = 0.064;
   constexpr double kStep = 0.004;  // below the 0.5 % a probe must not beat
   const auto compress = [&](const Candidate& c) -> std::optional<Optimized> {
     const Result<Candidate> fitted = fit_to_limits(task, c);
@@ -928,19 +931,33 @@ void shorten(const Task& task, const OptimizeOptions& options, Optimized& best, 
   }
   OptimizeOptions local = options;
   local.progress = nullptr;
-  for (int round = 0; round < 12; ++round) {
+  double step = kFirstStep;
+  for (int round = 0; round < 24 && step >= kStep; ++round) {
     const double T = best.trajectory.duration();
+    const Objective goal{Objective::Mode::total_time, 0.0, 1.0, T * (1.0 - step)};
     Candidate c = best.parameters;
-    stretch(c, 1.0 - kStep);
-    Attempt<Optimized> shorter =
-        solve_rbf(task, Objective{Objective::Mode::total_time, 0.0, 1.0, T * (1.0 - kStep)}, local, c);
+    stretch(c, 1.0 - step);
+    Attempt<Optimized> shorter = solve_rbf(task, goal, local, c);
     evaluations += shorter.evaluations;
-    if (!shorter.result) return;
-    std::optional<Optimized> next = compress(shorter.result->parameters);
-    if (!next || next->trajectory.duration() > shorter.result->trajectory.duration()) {
-      next = std::move(shorter.result).value();
+    if (!shorter.result) {
+      // The current shape's valley may end above this T where another does not: the
+      // first start's shape, fresh, at the same T.
+      c = origin;
+      stretch(c, goal.total_time / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
+      shorter = solve_rbf(task, goal, local, c);
+      evaluations += shorter.evaluations;
     }
-    if (!(next->trajectory.duration() < T * (1.0 - 1e-6))) return;
+    std::optional<Optimized> next;
+    if (shorter.result) {
+      next = compress(shorter.result->parameters);
+      if (!next || next->trajectory.duration() > shorter.result->trajectory.duration()) {
+        next = std::move(shorter.result).value();
+      }
+    }
+    if (!next || !(next->trajectory.duration() < T * (1.0 - 1e-6))) {
+      step *= 0.5;
+      continue;
+    }
     next->report = best.report;
     next->starts = best.starts;
     best = std::move(*next);
@@ -984,7 +1001,7 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
   if (best && objective.mode == Objective::Mode::min_time) {
     int evaluations = 0;
     const double before = best->trajectory.duration();
-    shorten(task, options, *best, evaluations);
+    shorten(task, options, *start, *best, evaluations);
     best->report.evaluations += evaluations;
     const double after = best->trajectory.duration();
     if (after < before) {
