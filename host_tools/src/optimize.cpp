@@ -910,13 +910,16 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
   return result;
 }
 
-// SLSQP is local, and on the minimum-time problem it often stops where a step along T
-// alone would still help. So, after it: compress the plan in time until its binding
-// limit is met exactly; then, while a fixed-T plan a little shorter exists (the JM
-// problem moves the shape, not only T), take it and compress again. Every step is
-// certified; the shortest wins.
-void shorten(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
-             int& evaluations) {
+// SLSQP is local, and on the minimum-time problem it often stops far above the shortest
+// T (on random tasks up to 40 %): its objective is flat in the shape, and the binding
+// peak changes place. Fixed-T solves do better: minimising JM at a given T spreads the
+// peaks, and with null boundary values compressing the result in time onto its binding
+// limit is exact (derivative k scales as 1/s^k). So, after SLSQP: compress; then try a
+// fixed-T plan at (1 − step)·T from the current shape and, where that valley ends, from
+// the first start's shape, compress what plans, and halve the step on a failure, from
+// 6.4 % until 0.4 % shorter no longer plans. Every step is certified; the shortest wins.
+void shorten(const Task& task, const OptimizeOptions& options, const Candidate& origin,
+             std::chrono::steady_clock::time_point deadline, Optimized& best, int& evaluations) {
   constexpr double kFirstStep = 0.064;
   constexpr double kStep = 0.004;  // below the 0.5 % a probe must not beat
   const auto compress = [&](const Candidate& c) -> std::optional<Optimized> {
@@ -933,6 +936,10 @@ void shorten(const Task& task, const OptimizeOptions& options, const Candidate& 
   local.progress = nullptr;
   double step = kFirstStep;
   for (int round = 0; round < 24 && step >= kStep; ++round) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      best.report.status += "; shortening stopped by the time budget";
+      return;
+    }
     const double T = best.trajectory.duration();
     const Objective goal{Objective::Mode::total_time, 0.0, 1.0, T * (1.0 - step)};
     Candidate c = best.parameters;
@@ -1001,7 +1008,9 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
   if (best && objective.mode == Objective::Mode::min_time) {
     int evaluations = 0;
     const double before = best->trajectory.duration();
-    shorten(task, options, *start, *best, evaluations);
+    shorten(task, options, *start, started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                  std::chrono::duration<double>(options.time_budget)),
+            *best, evaluations);
     best->report.evaluations += evaluations;
     const double after = best->trajectory.duration();
     if (after < before) {

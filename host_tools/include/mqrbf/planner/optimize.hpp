@@ -58,6 +58,11 @@ struct OptimizeOptions {
   // Start k is the same for any starts > k, so more starts never do worse.
   int starts = 1;
   std::uint64_t seed = 1;
+  // Minimum time only: after SLSQP, the plan is shortened by fixed-T solves at a
+  // shorter T (see optimize.cpp, shorten) until 0.4 % shorter no longer plans, for at
+  // most 24 rounds and until this many seconds since the start of optimize(); a run
+  // the budget cuts short says so in its report's status.
+  double time_budget = 10.0;
   // Called after every start, for progress bars.
   std::function<void(int done, int total)> progress;
 };
