@@ -85,7 +85,7 @@ std::string ends_kind(const planner::Task& task) {
 int main(int argc, char** argv) {
   const int tasks = argc > 1 ? std::atoi(argv[1]) : 600;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 11;
-  int planned = 0, certified = 0, optimal = 0, ill_conditioned = 0, infeasible = 0;
+  int planned = 0, certified = 0, optimal = 0, ill_conditioned = 0, infeasible = 0, budget_cut = 0;
   int fixed_tried = 0, fixed_planned = 0, fixed_certified = 0;
   int units_tried = 0, units_agree = 0;
   double worst_sampled = 0.0, worst_difference = 0.0;
@@ -107,6 +107,7 @@ int main(int argc, char** argv) {
       continue;
     }
     ++planned;
+    if (fastest->report.status.find("time budget") != std::string::npos) ++budget_cut;
     const double T = fastest->trajectory.duration();
     if (safe(task, fastest->trajectory)) ++certified;
     else failures.push_back(task.source + ": min-time plan fails the verdict");
@@ -159,7 +160,8 @@ int main(int argc, char** argv) {
   std::printf("  certified               %5.1f %%  of planned; dense sampling: worst peak/limit %.9f\n",
               share(certified, planned), worst_sampled);
   std::printf("  derivatives vs central differences: worst %.2e of the limit\n", worst_difference);
-  std::printf("  min-time optimal        %5.1f %%  (no probe >= 0.5 %% shorter)\n", share(optimal, planned));
+  std::printf("  min-time optimal        %5.1f %%  (no probe >= 0.5 %% shorter; %d cut short by the time budget)\n",
+              share(optimal, planned), budget_cut);
   std::printf("  fixed T = 1.1 T_min     %5.1f %%  planned, %5.1f %% certified (false infeasible %d)\n",
               share(fixed_planned, fixed_tried), share(fixed_certified, fixed_planned), fixed_tried - fixed_planned);
   std::printf("  deg/rad same T (1e-6)   %5.1f %%  of %d\n", share(units_agree, units_tried), units_tried);
