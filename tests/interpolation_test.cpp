@@ -139,6 +139,7 @@ TEST(Interpolation, RefusesAnIllConditionedSystemNamingJointAndRemedy) {
   EXPECT_NE(message.find("sigma"), std::string::npos) << message;
   EXPECT_NE(message.find("intervals"), std::string::npos) << message;
   EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+  EXPECT_EQ(trajectory.error().code, ErrorCode::ill_conditioned);
 }
 
 TEST(Interpolation, RespectsTheConfiguredConditionThreshold) {

@@ -119,6 +119,7 @@ TEST(Optimize, ZeroLimitIsInfeasibleNamingJointAndQuantity) {
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.error().message.find("infeasible"), std::string::npos) << result.error().message;
   EXPECT_NE(result.error().message.find("q3 acceleration"), std::string::npos) << result.error().message;
+  EXPECT_EQ(result.error().code, ErrorCode::infeasible);
 }
 
 TEST(Optimize, BoundaryValueAboveItsLimitIsInfeasible) {
@@ -127,6 +128,7 @@ TEST(Optimize, BoundaryValueAboveItsLimitIsInfeasible) {
   const Result<Optimized> result = optimize(task, {Objective::Mode::min_time, 1, 0, 0});
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.error().message.find("q1 velocity at the start"), std::string::npos) << result.error().message;
+  EXPECT_EQ(result.error().code, ErrorCode::infeasible);
 }
 
 TEST(Optimize, TooShortATotalTimeIsReportedNotReturned) {
@@ -134,6 +136,7 @@ TEST(Optimize, TooShortATotalTimeIsReportedNotReturned) {
   const Result<Optimized> result = optimize(task, total_time(5.0));  // minimum time is ~8.7 s
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.error().message.find("infeasible"), std::string::npos) << result.error().message;
+  EXPECT_EQ(result.error().code, ErrorCode::infeasible);
 }
 
 // Multi-start: start 0 is the single start, so the best of several can only match or

@@ -71,13 +71,15 @@ std::optional<Error> hopeless(const Task& task) {
       const std::string quantity = "joint " + task.joints[static_cast<std::size_t>(j)] + " " +
                                    std::string(derivative_name(k));
       if (limit == 0.0) {
-        return Error{"infeasible: " + quantity + " limit is 0, and an interpolated joint always moves"};
+        return Error{"infeasible: " + quantity + " limit is 0, and an interpolated joint always moves",
+                     ErrorCode::infeasible};
       }
       for (const auto* end : {&task.boundary.start, &task.boundary.end}) {
         const std::optional<double>& value = end->of_order(k);
         if (value && std::abs(*value) > limit) {
           return Error{"infeasible: " + quantity + " at the " + (end == &task.boundary.start ? "start" : "end") +
-                       " is prescribed as " + format_number(*value) + ", above its limit " + format_number(limit)};
+                       " is prescribed as " + format_number(*value) + ", above its limit " + format_number(limit),
+                       ErrorCode::infeasible};
         }
       }
     }
@@ -532,7 +534,8 @@ std::optional<Error> total_time_missed(const Objective& objective, double durati
   if (objective.mode != Objective::Mode::total_time) return std::nullopt;
   if (std::abs(duration - objective.total_time) <= 1e-6 * objective.total_time) return std::nullopt;
   return Error{"infeasible: the optimiser (" + status + ") ended at T = " + format_number(duration) +
-               " s, not the fixed " + format_number(objective.total_time) + " s"};
+               " s, not the fixed " + format_number(objective.total_time) + " s",
+               ErrorCode::infeasible};
 }
 
 double objective_value(const Objective& objective, double duration, double jerk_index) {
@@ -590,7 +593,8 @@ Result<Candidate> fit_to_limits(const Task& task, Candidate c) {
   const Utilisation worst = worst_utilisation(task, analyze(*last));
   return Error{"infeasible: no stretch in time meets the limits; worst is joint " +
                task.joints[static_cast<std::size_t>(worst.joint)] + " " + std::string(derivative_name(worst.order)) +
-               " at " + format_number(worst.ratio() * 100.0) + "% of its limit"};
+               " at " + format_number(worst.ratio() * 100.0) + "% of its limit",
+               ErrorCode::infeasible};
 }
 
 void scale_to_total_time(Candidate& c, const Objective& objective) {
@@ -658,7 +662,11 @@ void conclude(Attempt<R>& attempt, R result, const Task& task, const Objective& 
   // The one verdict (safety.hpp), as `verify --limits TASK` gives it.
   const SafetyReport verdict = certify(*trajectory_of(result), task);
   if (!verdict.safe()) {
-    attempt.result = Error{"infeasible: the optimiser (" + solved.status + ") ended with " + verdict.first_failure()};
+    // An NLopt exception ("failed: …") is the solver's failure, not evidence of infeasibility.
+    const bool failed = solved.status.rfind("failed", 0) == 0;
+    attempt.result =
+        Error{"infeasible: the optimiser (" + solved.status + ") ended with " + verdict.first_failure(),
+              failed ? ErrorCode::solver_failure : ErrorCode::infeasible};
     return;
   }
   if (auto missed = total_time_missed(objective, metrics.duration, solved.status)) {
@@ -713,7 +721,7 @@ Result<R> best_of_starts(const Task& task, const Objective& objective, const Opt
     if (options.progress) options.progress(k + 1, starts.starts);
   }
   if (!best) {
-    Error error = first_error.value_or(Error{"infeasible: no start met every limit"});
+    Error error = first_error.value_or(Error{"infeasible: no start met every limit", ErrorCode::infeasible});
     if (starts.starts > 1) error.message += " (none of " + std::to_string(starts.starts) + " starts met every limit)";
     return error;
   }
@@ -849,7 +857,8 @@ Result<Candidate> feasible_start(const Task& task) {
     return fit_to_limits(task, std::move(c));
   }
   return Error{first_failure->message + "; no sigma from 0.03 to 1 times the mean interval (" +
-               format_number(typical) + " s) gives a solvable system"};
+               format_number(typical) + " s) gives a solvable system",
+               ErrorCode::ill_conditioned};
 }
 
 namespace {
