@@ -57,6 +57,31 @@ TEST_P(AnalysisOnPuma, PeaksMatchDenseSamplingAndAreNeverExceededByIt) {
   }
 }
 
+// The grid follows σ, not only the intervals: with σ a thousandth of the intervals (a
+// task's own bounds allow it), a grid of 200 points per interval would straddle the
+// kernels' features; every peak must still match a dense sampling.
+TEST(Analysis, PeaksMatchDenseSamplingWhenSigmaIsFarBelowTheIntervals) {
+  Task task = load_example("puma560.yaml");
+  const std::vector<double> intervals = {20.0, 30.0, 25.0};
+  const std::vector<double> sigma(6, 0.02);
+  const Result<Trajectory> built = interpolate(interpolation_problem(task, intervals, sigma));
+  ASSERT_TRUE(built) << built.error().message;
+  const Trajectory& t = *built;
+  const Metrics metrics = analyze(t);
+  const int samples = 400000;  // 100 per σ
+  for (int j = 0; j < t.joint_count(); ++j) {
+    for (int k = 1; k <= 3; ++k) {
+      double sampled = 0.0;
+      for (int i = 0; i <= samples; ++i) {
+        sampled = std::max(sampled, std::abs(t.derivative(j, k, t.duration() * i / samples)));
+      }
+      const double located = metrics.joints[static_cast<std::size_t>(j)].peak_of_order(k).value;
+      EXPECT_GE(located, sampled * (1 - 1e-9)) << "joint " << j << " order " << k;
+      EXPECT_LE(located, sampled * (1 + 1e-4)) << "joint " << j << " order " << k;
+    }
+  }
+}
+
 TEST_P(AnalysisOnPuma, ExtremaAreRootsOfTheNextDerivative) {
   const Trajectory t = trajectory();
   for (int j = 0; j < t.joint_count(); ++j) {

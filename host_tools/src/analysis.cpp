@@ -12,15 +12,20 @@
 namespace mqrbf::planner {
 namespace {
 
-// The grid on which sign changes are bracketed: knots included, so that a root at a
-// knot is never straddled by two cells in an unlucky way.
-std::vector<double> analysis_grid(const Profiles& trajectory, int samples_per_interval) {
+// The grid on which the sign changes of one joint's derivatives are bracketed (see
+// AnalysisOptions): knots included, so that a root at a knot is never straddled by two
+// cells in an unlucky way.
+std::vector<double> analysis_grid(const Profiles& trajectory, int joint, const AnalysisOptions& options) {
+  // Beyond this a σ far below the intervals is better refused than searched.
+  constexpr double kMostPerInterval = 4096.0;
   std::vector<double> grid;
-  const int per_interval = std::max(samples_per_interval, 2);
+  const double scale = trajectory.feature_scale(joint);
   const std::vector<double>& knots = trajectory.knot_times();
   for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
     const double a = knots[i];
     const double h = knots[i + 1] - a;
+    const double by_scale = std::ceil(std::min(options.samples_per_sigma * h / scale, kMostPerInterval));
+    const int per_interval = std::max({options.samples_per_interval, 2, std::isfinite(by_scale) ? static_cast<int>(by_scale) : 2});
     for (int s = 0; s < per_interval; ++s) {
       grid.push_back(a + h * s / per_interval);
     }
@@ -29,67 +34,82 @@ std::vector<double> analysis_grid(const Profiles& trajectory, int samples_per_in
   return grid;
 }
 
-// Root of q^(order) in [a, b], where it changes sign: Newton on q^(order+1), falling
-// back to bisection whenever a step leaves the bracket.
-double refine_root(const Profiles& trajectory, int joint, int order, double a, double b, double fa) {
+// The extremum of q^(order−1) where q^(order) changes sign in [a, b]: Newton on
+// q^(order+1), falling back to bisection whenever a step leaves the bracket. Newton
+// approaches the root from one side, so the bracket need not shrink to the tolerance:
+// a step below it ends the search, and so does a value within rounding of 0 (at an end
+// prescribed as 0, a robot at rest, rounding gives q^(order) a random sign, and the
+// "root" there is noise). The extremum is the last point evaluated, with its value.
+Extremum refine_extremum(const Profiles& trajectory, int joint, int order, double a, double b, double fa,
+                         double rounding) {
   double x = 0.5 * (a + b);
   const double tolerance = 1e-13 * std::max(1.0, trajectory.duration());
-  for (int iteration = 0; iteration < 100 && b - a > tolerance; ++iteration) {
-    const double fx = trajectory.derivative(joint, order, x);
-    if (fx == 0.0) {
-      return x;
-    }
-    if ((fx > 0.0) == (fa > 0.0)) {
+  double f[3];  // q^(order−1), q^(order), q^(order+1) at evaluated
+  double evaluated = x;
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    evaluated = x;
+    trajectory.derivatives(joint, x, order - 1, 3, f);
+    if (std::abs(f[1]) <= rounding || b - a <= tolerance) break;
+    if ((f[1] > 0.0) == (fa > 0.0)) {
       a = x;
-      fa = fx;
+      fa = f[1];
     } else {
       b = x;
     }
-    const double slope = trajectory.derivative(joint, order + 1, x);
-    const double newton = x - fx / slope;
-    x = (slope != 0.0 && newton > a && newton < b) ? newton : 0.5 * (a + b);
+    if (f[2] != 0.0) {
+      const double step = f[1] / f[2];
+      const double newton = x - step;
+      if (std::abs(step) <= tolerance && newton >= a && newton <= b) break;
+      if (newton > a && newton < b) {
+        x = newton;
+        continue;
+      }
+    }
+    x = 0.5 * (a + b);
   }
-  return x;
+  return {evaluated, f[0]};
 }
 
-// Times where q^(order) changes sign, in increasing order.
-std::vector<double> sign_changes(const Profiles& trajectory, int joint, int order, const std::vector<double>& grid,
-                                 const std::vector<double>& values) {
-  std::vector<double> roots;
+// Each sign change of q^(order) on the grid, appended to extrema (of q^(order−1)) in
+// increasing time.
+void append_sign_changes(const Profiles& trajectory, int joint, int order, const std::vector<double>& grid,
+                         const std::vector<double>& values, std::vector<Extremum>& extrema) {
+  double largest = 0.0;
+  for (const double v : values) largest = std::max(largest, std::abs(v));
+  const double rounding = 1e-13 * largest;
   for (std::size_t i = 0; i + 1 < grid.size(); ++i) {
     const double fa = values[i];
     const double fb = values[i + 1];
     if (fa == 0.0) {
-      if (i > 0) roots.push_back(grid[i]);
+      if (i > 0) extrema.push_back({grid[i], trajectory.derivative(joint, order - 1, grid[i])});
     } else if ((fa > 0.0) != (fb > 0.0) && fb != 0.0) {
-      roots.push_back(refine_root(trajectory, joint, order, grid[i], grid[i + 1], fa));
+      extrema.push_back(refine_extremum(trajectory, joint, order, grid[i], grid[i + 1], fa, rounding));
     }
   }
-  return roots;
 }
 
-JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid) {
-  // q^(1) … q^(4) on the grid, one evaluation per grid point.
+// Extrema of the orders from lowest to kHighestAnalysedOrder; lower orders are left empty.
+JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid, int lowest = 0) {
+  // q^(lowest+1) … q^(4) on the grid, one evaluation per grid point.
   constexpr int kOrders = kHighestAnalysedOrder + 1;
+  const int count = kOrders - lowest;
   std::vector<double> values[kOrders];
-  for (std::vector<double>& column : values) {
-    column.resize(grid.size());
+  for (int k = lowest; k < kOrders; ++k) {
+    values[k].resize(grid.size());
   }
   for (std::size_t i = 0; i < grid.size(); ++i) {
     double d[kOrders];
-    trajectory.derivatives(joint, grid[i], 1, kOrders, d);
-    for (int k = 0; k < kOrders; ++k) {
-      values[k][i] = d[k];
+    trajectory.derivatives(joint, grid[i], lowest + 1, count, d);
+    for (int k = lowest; k < kOrders; ++k) {
+      values[k][i] = d[k - lowest];
     }
   }
   JointExtrema result;
   const double end = trajectory.duration();
-  for (int k = 0; k <= kHighestAnalysedOrder; ++k) {
+  for (int k = lowest; k <= kHighestAnalysedOrder; ++k) {
     std::vector<Extremum>& list = result.of_order[k];
     list.push_back({0.0, trajectory.derivative(joint, k, 0.0)});
-    for (double t : sign_changes(trajectory, joint, k + 1, grid, values[k])) {
-      list.push_back({t, trajectory.derivative(joint, k, t)});
-    }
+    append_sign_changes(trajectory, joint, k + 1, grid, values[k], list);
     list.push_back({end, trajectory.derivative(joint, k, end)});
     if (k > trajectory.continuity()) {
       // A jump is an extremum the next derivative cannot reveal: take both sides.
@@ -169,8 +189,8 @@ const QuadratureRule& gauss_legendre_rule(int n) {
   return it->second;
 }
 
-JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options) {
-  return locate_extrema(trajectory, joint, analysis_grid(trajectory, options.samples_per_interval));
+JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options, int lowest_order) {
+  return locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options), std::clamp(lowest_order, 0, kHighestAnalysedOrder));
 }
 
 Result<bool> check_finite(const Metrics& metrics) {
@@ -206,10 +226,9 @@ Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options) {
   Metrics metrics;
   metrics.duration = trajectory.duration();
   const double duration = metrics.duration;
-  const std::vector<double> grid = analysis_grid(trajectory, options.samples_per_interval);
   const int pieces = std::max(options.quadrature_pieces, 1);
   for (int joint = 0; joint < trajectory.joint_count(); ++joint) {
-    const JointExtrema found = locate_extrema(trajectory, joint, grid);
+    const JointExtrema found = locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options));
     JointMetrics m;
     m.name = std::string(trajectory.joint_name(joint));
     m.position = peak_of(found.of_order[0]);

@@ -48,21 +48,25 @@ struct Metrics {
 };
 
 struct AnalysisOptions {
-  // Grid on which sign changes of q^(k+1) are bracketed. The kernels vary on the scale
-  // of σ (≳ 0.1 s in practice); 200 points per interval leaves a wide margin.
-  int samples_per_interval = 200;
-  // Gauss–Legendre: each knot interval is split into this many pieces of 8 nodes.
-  int quadrature_pieces = 8;
+  // Grid on which sign changes of q^(k+1) are bracketed, per joint: at least this many
+  // points per knot interval, and per σ of the joint's kernel. A kernel changes shape
+  // over about σ; the highest derivative searched (φ^(7), a jerk term's jerk peak) has
+  // its sign changes at least σ/3 apart, so 12 points per σ bracket each one alone.
+  // A grid tied to σ rather than to the intervals stays right when σ ≪ h.
+  int samples_per_interval = 32;
+  int quadrature_pieces = 8;  // Gauss–Legendre: pieces of 8 nodes per knot interval
+  int samples_per_sigma = 12;
 };
 
 inline constexpr int kHighestAnalysedOrder = 3;  // jerk
 
-// Every local extremum of q^(k) of one joint on [0, T], k = 0 … 3, with both end
-// points, in increasing time.
+// Every local extremum of q^(k) of one joint on [0, T], k = lowest_order … 3, with both
+// end points, in increasing time (the lists of lower orders are left empty).
 struct JointExtrema {
   std::vector<Extremum> of_order[kHighestAnalysedOrder + 1];
 };
-JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options = {});
+JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options = {},
+                           int lowest_order = 0);
 
 Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options = {});
 // The same, with each joint's sigma and condition estimate filled in.

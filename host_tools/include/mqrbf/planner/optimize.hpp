@@ -48,7 +48,7 @@ struct OptimizeOptions {
   int peaks_per_constraint = 3;
   // Coarser than analyze()'s defaults, for speed; every result is re-verified with the
   // defaults before it is returned.
-  AnalysisOptions analysis{48, 2};
+  AnalysisOptions analysis{16, 2, 8};
   // Where SLSQP starts; by default feasible_start(), scaled to the fixed total time.
   std::optional<Candidate> start;
   RelativeBounds relative;

@@ -3,6 +3,7 @@
 // derivatives of every joint at a time. The MQ-RBF trajectory and the spline
 // baselines both provide it, so that they are measured by the same code.
 
+#include <cmath>
 #include <string_view>
 #include <vector>
 
@@ -27,6 +28,10 @@ class Profiles {
   // the analysis then also looks at both sides of each breakpoint.
   virtual int continuity() const { return kMaxOrder; }
   virtual std::vector<double> breakpoint_times() const { return {}; }
+
+  // The time over which the joint's profiles can change shape (an RBF's σ), which the
+  // analysis grid must resolve; infinite where the knot intervals alone set it.
+  virtual double feature_scale(int /*joint*/) const { return HUGE_VAL; }
 
   double derivative(int joint, int order, double t) const {
     double value = 0.0;
