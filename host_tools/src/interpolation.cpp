@@ -144,7 +144,7 @@ void differentiate_weights(const System& system, const KernelShape<double>& shap
       for (int l = 0; l < intervals; ++l) {
         rhs(i, l) -= slope * (point.derivative(l) - centre.derivative(l)) * wc;
       }
-      kernel_sigma_derivatives(shape.type, point.x - centre.x, sigma, order + 1, by_sigma);
+      SigmaDerivatives(shape.type, sigma)(point.x - centre.x, order + 1, by_sigma);
       rhs(i, intervals) -= column.sign * by_sigma[order] * wc;
     }
   }
@@ -315,13 +315,15 @@ State Trajectory::at_time(double t) const {
   return state;
 }
 
-void parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
-                        double t, double* out) {
+double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                          double t, double* out) {
   const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
   const KernelShape<double> shape = jt.shape(trajectory.kernel);
+  const SigmaDerivatives by_sigma_of(trajectory.kernel, jt.sigma);
   const auto parameters = sensitivity.weight.cols();
   const auto intervals = parameters - 1;
   for (Eigen::Index p = 0; p < parameters; ++p) out[p] = 0.0;
+  double value = 0.0;
   double d[kMaxKernelDerivative + 1];
   double by_sigma[kMaxKernelDerivative + 1];
   for (std::size_t c = 0; c < jt.basis.size(); ++c) {
@@ -329,13 +331,15 @@ void parameter_gradient(const Trajectory& trajectory, const JointSensitivity& se
     const int k = term.order + order;
     const double r = t - term.center;
     kernel_derivatives(shape, r, k + 2, d);
-    kernel_sigma_derivatives(trajectory.kernel, r, jt.sigma, k + 1, by_sigma);
+    by_sigma_of(r, k + 1, by_sigma);
+    value += term.weight * d[k];
     const auto row = static_cast<Eigen::Index>(c);
     for (Eigen::Index l = 0; l < intervals; ++l) {
       out[l] += sensitivity.weight(row, l) * d[k] - term.weight * d[k + 1] * sensitivity.center(row, l);
     }
     out[intervals] += sensitivity.weight(row, intervals) * d[k] + term.weight * by_sigma[k];
   }
+  return value;
 }
 
 Result<Trajectory> interpolate(const InterpolationProblem& problem) { return interpolate(problem, nullptr); }

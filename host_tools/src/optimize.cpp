@@ -239,9 +239,8 @@ class Problem {
           for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
             const double t = mid + 0.5 * width * rule.nodes[q];
             const double weight = 0.5 * width * rule.weights[q];
-            const double jerk = trajectory.derivative(j, 3, t);
+            const double jerk = parameter_gradient(trajectory, sensitivity, j, 3, t, gradient.data());
             integral += weight * jerk * jerk;
-            parameter_gradient(trajectory, sensitivity, j, 3, t, gradient.data());
             for (std::size_t p = 0; p < gradient.size(); ++p) integral_gradient[p] += weight * 2.0 * jerk * gradient[p];
           }
         }
@@ -651,16 +650,13 @@ struct Attempt {
   int iterations = 0;
 };
 
-const Profiles* trajectory_of(const Optimized& r) { return &r.trajectory; }
-const Profiles* trajectory_of(const OptimizedIntervals& r) { return r.trajectory.get(); }
-
-// A start's end may win only once the full analysis (not the optimiser's coarser one)
-// finds every limit met and the fixed T kept.
+// A start's end may win only once the one verdict (safety.hpp), drawn from the full
+// analysis rather than the optimiser's coarser one, finds every limit met, and the
+// fixed T is kept. verdict is certify(result's trajectory, task).
 template <typename R>
-void conclude(Attempt<R>& attempt, R result, const Task& task, const Objective& objective, const Metrics& metrics,
+void conclude(Attempt<R>& attempt, R result, const Objective& objective, const SafetyReport& verdict,
               const Solved& solved, const char* method) {
-  // The one verdict (safety.hpp), as `verify --limits TASK` gives it.
-  const SafetyReport verdict = certify(*trajectory_of(result), task);
+  const Metrics& metrics = verdict.metrics;
   if (!verdict.safe()) {
     // An NLopt exception ("failed: …") is the solver's failure, not evidence of infeasibility.
     const bool failed = solved.status.rfind("failed", 0) == 0;
@@ -780,11 +776,11 @@ Result<OptimizedIntervals> optimize_intervals(const Task& task, const Objective&
           attempt.result = built.error();
           return attempt;
         }
-        const Metrics metrics = analyze(**built);
         OptimizedIntervals result;
         result.intervals = x;
         result.trajectory = std::move(built).value();
-        conclude(attempt, std::move(result), task, objective, metrics, solved, "slsqp (finite differences)");
+        const SafetyReport verdict = certify(*result.trajectory, task);
+        conclude(attempt, std::move(result), objective, verdict, solved, "slsqp (finite differences)");
         return attempt;
       });
   if (best) best->report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -891,21 +887,19 @@ Attempt<Optimized> solve_rbf(const Task& task, const Objective& objective, const
     return attempt;
   }
   result.trajectory = std::move(trajectory).value();
-  const Metrics metrics = analyze(result.trajectory);
-  if (objective.mode != Objective::Mode::total_time && !certify(result.trajectory, task).safe()) {
+  SafetyReport verdict = certify(result.trajectory, task);
+  if (objective.mode != Objective::Mode::total_time && !verdict.safe()) {
     // T is free: an end a little over a limit (SLSQP's last step, or a peak its coarser
     // analysis did not see) is stretched onto the limits rather than thrown away.
     if (const Result<Candidate> fitted = fit_to_limits(task, result.parameters)) {
       if (Result<Trajectory> refitted = interpolate(problem_for(task, *fitted))) {
         result.parameters = *fitted;
         result.trajectory = std::move(refitted).value();
-        const Metrics refitted_metrics = analyze(result.trajectory);
-        conclude(attempt, std::move(result), task, objective, refitted_metrics, solved, "slsqp");
-        return attempt;
+        verdict = certify(result.trajectory, task);
       }
     }
   }
-  conclude(attempt, std::move(result), task, objective, metrics, solved, "slsqp");
+  conclude(attempt, std::move(result), objective, verdict, solved, "slsqp");
   return attempt;
 }
 

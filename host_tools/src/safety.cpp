@@ -129,7 +129,8 @@ SafetyReport check_safety(const Profiles& trajectory, const SafetyExpectations& 
   for (int j = 0; j < trajectory.joint_count(); ++j) report.joint_names.emplace_back(trajectory.joint_name(j));
   report.position_tolerance = tolerances.position;
   report.numeric = numeric;
-  const Metrics metrics = analyze(trajectory);
+  report.metrics = analyze(trajectory);
+  const Metrics& metrics = report.metrics;
   const int n = trajectory.joint_count();
   const double T = trajectory.duration();
 

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "mqrbf/planner/analysis.hpp"
 #include "mqrbf/planner/export.hpp"
 #include "mqrbf/planner/task.hpp"
 #include "mqrbf/planner/trajectory.hpp"
@@ -79,6 +80,7 @@ struct SafetyReport {
   std::vector<WaypointCheck> waypoints;  // one per knot and joint
   double position_tolerance = 0.0;
   std::optional<VerifyReport> numeric;   // the evaluator in a target format, on the control grid
+  Metrics metrics;                       // the full analysis the verdict was drawn from
 
   bool limits_checked() const { return !limits.empty(); }
   // The smallest margin (of one derivative order when given), or nullptr without limits.

@@ -77,8 +77,8 @@ Result<Trajectory> interpolate(const InterpolationProblem& problem);
 Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<JointSensitivity>* sensitivities);
 
 // ∂q^(order)(t)/∂p of one joint at a fixed time t, p = (h_1 … h_{m−1}, σ_joint):
-// out must hold m entries. order 0 … 3.
-void parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+// out must hold m entries. order 0 … 3. Returns q^(order)(t), which comes with it.
+double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
                         double t, double* out);
 
 // The task's waypoints, boundary conditions and settings with these parameters; the
