@@ -22,7 +22,7 @@ TEST(KernelSigma, MatchesFiniteDifferencesInSigma) {
       double analytic[7];
       double up[7];
       double down[7];
-      SigmaDerivatives(type, sigma)(r, 7, analytic);
+      kernel_sigma_derivatives(type, r, sigma, 7, analytic);
       kernel_derivatives(make_kernel_shape(type, sigma + step), r, 7, up);
       kernel_derivatives(make_kernel_shape(type, sigma - step), r, 7, down);
       for (int k = 0; k < 7; ++k) {

@@ -144,7 +144,7 @@ void differentiate_weights(const System& system, const KernelShape<double>& shap
       for (int l = 0; l < intervals; ++l) {
         rhs(i, l) -= slope * (point.derivative(l) - centre.derivative(l)) * wc;
       }
-      SigmaDerivatives(shape.type, sigma)(point.x - centre.x, order + 1, by_sigma);
+      kernel_sigma_derivatives(shape.type, point.x - centre.x, sigma, order + 1, by_sigma);
       rhs(i, intervals) -= column.sign * by_sigma[order] * wc;
     }
   }
@@ -315,23 +315,25 @@ State Trajectory::at_time(double t) const {
   return state;
 }
 
-double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
-                          double t, double* out) {
-  const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
-  const KernelShape<double> shape = jt.shape(trajectory.kernel);
-  const SigmaDerivatives by_sigma_of(trajectory.kernel, jt.sigma);
+namespace {
+
+template <KernelType K>
+double parameter_gradient_of(const JointTrajectory& jt, const JointSensitivity& sensitivity, int order, double t,
+                             double* out) {
+  const KernelShape<double> shape = make_kernel_shape(K, jt.sigma);
+  const KernelShape<double> companion = make_kernel_shape(sigma_companion(K), jt.sigma);
   const auto parameters = sensitivity.weight.cols();
   const auto intervals = parameters - 1;
   for (Eigen::Index p = 0; p < parameters; ++p) out[p] = 0.0;
   double value = 0.0;
-  double d[kMaxKernelDerivative + 1];
-  double by_sigma[kMaxKernelDerivative + 1];
   for (std::size_t c = 0; c < jt.basis.size(); ++c) {
     const BasisTerm<double>& term = jt.basis[c];
     const int k = term.order + order;
     const double r = t - term.center;
-    kernel_derivatives(shape, r, k + 2, d);
-    by_sigma_of(r, k + 1, by_sigma);
+    double d[kMaxKernelDerivative + 1];
+    double by_sigma[kMaxKernelDerivative + 1];
+    kernel_derivatives_of<K>(shape, r, k + 2, d);
+    sigma_derivatives_of<K>(companion, jt.sigma, r, k + 1, by_sigma);
     value += term.weight * d[k];
     const auto row = static_cast<Eigen::Index>(c);
     for (Eigen::Index l = 0; l < intervals; ++l) {
@@ -340,6 +342,23 @@ double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& 
     out[intervals] += sensitivity.weight(row, intervals) * d[k] + term.weight * by_sigma[k];
   }
   return value;
+}
+
+}  // namespace
+
+double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                          double t, double* out) {
+  const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
+  switch (trajectory.kernel) {
+    case KernelType::multiquadric:
+      return parameter_gradient_of<KernelType::multiquadric>(jt, sensitivity, order, t, out);
+    case KernelType::gaussian: return parameter_gradient_of<KernelType::gaussian>(jt, sensitivity, order, t, out);
+    case KernelType::inverse_multiquadric:
+      return parameter_gradient_of<KernelType::inverse_multiquadric>(jt, sensitivity, order, t, out);
+    case KernelType::inverse_quadric:
+      return parameter_gradient_of<KernelType::inverse_quadric>(jt, sensitivity, order, t, out);
+  }
+  return 0.0;
 }
 
 Result<Trajectory> interpolate(const InterpolationProblem& problem) { return interpolate(problem, nullptr); }

@@ -10,57 +10,56 @@
 
 namespace mqrbf::planner {
 
-// ∂/∂σ φ^(k)(r) for one kernel and σ; the companion kernel's shape is made once, as
-// the optimiser evaluates it at every term of every quadrature node.
-class SigmaDerivatives {
- public:
-  SigmaDerivatives(KernelType type, double sigma)
-      : type_(type), sigma_(sigma), companion_(make_kernel_shape(companion(type), sigma)) {}
-
-  // out[k] = ∂/∂σ φ^(k)(r), k = 0 … count−1, count ≤ kMaxKernelDerivative − 1.
-  void operator()(double r, int count, double* out) const {
-    double d[kMaxKernelDerivative + 1];
-    switch (type_) {
-      case KernelType::multiquadric:
-        kernel_derivatives_of<KernelType::inverse_multiquadric>(companion_, r, count, d);
-        for (int k = 0; k < count; ++k) out[k] = sigma_ * d[k];
-        return;
-      case KernelType::inverse_multiquadric:
-        kernel_derivatives_of<KernelType::multiquadric>(companion_, r, count + 2, d);
-        for (int k = 0; k < count; ++k) out[k] = -d[k + 2] / sigma_;
-        return;
-      case KernelType::inverse_quadric: {
-        kernel_derivatives_of<KernelType::inverse_quadric>(companion_, r, count, d);
-        double binomial[kMaxKernelDerivative + 1];
-        for (int k = 0; k < count; ++k) {
-          // Row k of Pascal's triangle, built in place.
-          binomial[k] = 1.0;
-          for (int i = k - 1; i > 0; --i) binomial[i] += binomial[i - 1];
-          double square = 0.0;
-          for (int i = 0; i <= k; ++i) square += binomial[i] * d[i] * d[k - i];
-          out[k] = -2.0 * sigma_ * square;
-        }
-        return;
-      }
-      case KernelType::gaussian:
-        kernel_derivatives_of<KernelType::gaussian>(companion_, r, count + 2, d);
-        for (int k = 0; k < count; ++k) out[k] = sigma_ * d[k + 2] + d[k] / sigma_;
-        return;
-    }
+// The kernel whose r-derivatives give K's σ-derivatives (see above).
+constexpr KernelType sigma_companion(KernelType type) {
+  switch (type) {
+    case KernelType::multiquadric: return KernelType::inverse_multiquadric;
+    case KernelType::inverse_multiquadric: return KernelType::multiquadric;
+    default: return type;
   }
+}
 
- private:
-  static constexpr KernelType companion(KernelType type) {
-    switch (type) {
-      case KernelType::multiquadric: return KernelType::inverse_multiquadric;
-      case KernelType::inverse_multiquadric: return KernelType::multiquadric;
-      default: return type;
+// out[k] = ∂/∂σ φ^(k)(r), k = 0 … count−1, count ≤ kMaxKernelDerivative − 1, for the
+// kernel K known at compile time; companion = make_kernel_shape(sigma_companion(K), σ).
+template <KernelType K>
+MQRBF_ALWAYS_INLINE void sigma_derivatives_of(const KernelShape<double>& companion, double sigma, double r, int count,
+                                              double* out) {
+  double d[kMaxKernelDerivative + 1];
+  if constexpr (K == KernelType::multiquadric) {
+    kernel_derivatives_of<KernelType::inverse_multiquadric>(companion, r, count, d);
+    for (int k = 0; k < count; ++k) out[k] = sigma * d[k];
+  } else if constexpr (K == KernelType::inverse_multiquadric) {
+    kernel_derivatives_of<KernelType::multiquadric>(companion, r, count + 2, d);
+    for (int k = 0; k < count; ++k) out[k] = -d[k + 2] / sigma;
+  } else if constexpr (K == KernelType::inverse_quadric) {
+    kernel_derivatives_of<KernelType::inverse_quadric>(companion, r, count, d);
+    double binomial[kMaxKernelDerivative + 1];
+    for (int k = 0; k < count; ++k) {
+      // Row k of Pascal's triangle, built in place.
+      binomial[k] = 1.0;
+      for (int i = k - 1; i > 0; --i) binomial[i] += binomial[i - 1];
+      double square = 0.0;
+      for (int i = 0; i <= k; ++i) square += binomial[i] * d[i] * d[k - i];
+      out[k] = -2.0 * sigma * square;
     }
+  } else {
+    static_assert(K == KernelType::gaussian);
+    kernel_derivatives_of<KernelType::gaussian>(companion, r, count + 2, d);
+    for (int k = 0; k < count; ++k) out[k] = sigma * d[k + 2] + d[k] / sigma;
   }
+}
 
-  KernelType type_;
-  double sigma_;
-  KernelShape<double> companion_;
-};
+// The same for the kernel named at run time.
+inline void kernel_sigma_derivatives(KernelType type, double r, double sigma, int count, double* out) {
+  const KernelShape<double> companion = make_kernel_shape(sigma_companion(type), sigma);
+  switch (type) {
+    case KernelType::multiquadric: return sigma_derivatives_of<KernelType::multiquadric>(companion, sigma, r, count, out);
+    case KernelType::gaussian: return sigma_derivatives_of<KernelType::gaussian>(companion, sigma, r, count, out);
+    case KernelType::inverse_multiquadric:
+      return sigma_derivatives_of<KernelType::inverse_multiquadric>(companion, sigma, r, count, out);
+    case KernelType::inverse_quadric:
+      return sigma_derivatives_of<KernelType::inverse_quadric>(companion, sigma, r, count, out);
+  }
+}
 
 }  // namespace mqrbf::planner
