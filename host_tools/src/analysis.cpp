@@ -89,7 +89,7 @@ void append_sign_changes(const Profiles& trajectory, int joint, int order, const
 }
 
 // Extrema of the orders from lowest to kHighestAnalysedOrder; lower orders are left empty.
-JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid, int lowest = 0) {
+JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid, int lowest) {
   // q^(lowest+1) … q^(4) on the grid, one evaluation per grid point.
   constexpr int kOrders = kHighestAnalysedOrder + 1;
   const int count = kOrders - lowest;
@@ -189,8 +189,9 @@ const QuadratureRule& gauss_legendre_rule(int n) {
   return it->second;
 }
 
-JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options, int lowest_order) {
-  return locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options), std::clamp(lowest_order, 0, kHighestAnalysedOrder));
+JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options) {
+  return locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options),
+                        std::clamp(options.lowest_order, 0, kHighestAnalysedOrder));
 }
 
 Result<bool> check_finite(const Metrics& metrics) {
@@ -228,7 +229,7 @@ Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options) {
   const double duration = metrics.duration;
   const int pieces = std::max(options.quadrature_pieces, 1);
   for (int joint = 0; joint < trajectory.joint_count(); ++joint) {
-    const JointExtrema found = locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options));
+    const JointExtrema found = joint_extrema(trajectory, joint, options);
     JointMetrics m;
     m.name = std::string(trajectory.joint_name(joint));
     m.position = peak_of(found.of_order[0]);

@@ -209,7 +209,7 @@ class Problem {
       const auto sigma_column = static_cast<std::size_t>(intervals_ + j);
 
       // Peak constraints: |extremum| / limit − 1 ≤ 0 for the largest few extrema.
-      const JointExtrema found = joint_extrema(trajectory, j, options_.analysis, 1);
+      const JointExtrema found = joint_extrema(trajectory, j, options_.analysis);
       for (int k = 1; k <= 3; ++k) {
         const double limit = planning_limit(*task_.limits, j, k);
         for (const Extremum& e : largest_extrema(found.of_order[k], options_.peaks_per_constraint)) {
@@ -359,7 +359,7 @@ class IntervalProblem {
                       : objective_.time_weight * duration + objective_.jerk_weight * jerk_index;
     std::size_t row = 0;
     for (int j = 0; j < profiles.joint_count(); ++j) {
-      const JointExtrema found = joint_extrema(profiles, j, options_.analysis, 1);
+      const JointExtrema found = joint_extrema(profiles, j, options_.analysis);
       for (int k = 1; k <= 3; ++k) {
         const double limit = planning_limit(*task_.limits, j, k);
         for (const Extremum& e : largest_extrema(found.of_order[k], options_.peaks_per_constraint)) {

@@ -59,7 +59,7 @@ class TimeJerkProblem {
       : task_(task), lower_(std::move(lower)), upper_(std::move(upper)) {}
 
   pagmo::vector_double fitness(const pagmo::vector_double& x) const {
-    const std::optional<Repaired> r = repair(*task_, split(*task_, x), kAnalysis);
+    const std::optional<Repaired> r = repair(*task_, split(*task_, x), kSearchAnalysis);
     if (!r) return {1e12, 1e12};  // unsolvable here: dominated by everything
     return {r->duration, r->jerk_index};
   }
@@ -67,7 +67,6 @@ class TimeJerkProblem {
   pagmo::vector_double::size_type get_nobj() const { return 2; }
   std::string get_name() const { return "mqrbf time-jerk"; }
 
-  static constexpr AnalysisOptions kAnalysis{48, 2};
 
  private:
   const Task* task_ = nullptr;

@@ -56,17 +56,19 @@ struct AnalysisOptions {
   int samples_per_interval = 32;
   int quadrature_pieces = 8;  // Gauss–Legendre: pieces of 8 nodes per knot interval
   int samples_per_sigma = 12;
+  // Extrema of lower orders are not searched (a search that constrains v, a and j only);
+  // their lists stay empty, and their peaks and means read 0.
+  int lowest_order = 0;
 };
 
 inline constexpr int kHighestAnalysedOrder = 3;  // jerk
 
-// Every local extremum of q^(k) of one joint on [0, T], k = lowest_order … 3, with both
-// end points, in increasing time (the lists of lower orders are left empty).
+// Every local extremum of q^(k) of one joint on [0, T], k = options.lowest_order … 3,
+// with both end points, in increasing time.
 struct JointExtrema {
   std::vector<Extremum> of_order[kHighestAnalysedOrder + 1];
 };
-JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options = {},
-                           int lowest_order = 0);
+JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options = {});
 
 Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options = {});
 // The same, with each joint's sigma and condition estimate filled in.

@@ -40,6 +40,11 @@ struct RelativeBounds {
   double interval_low = 0.02;
 };
 
+// The analysis inside a search (SLSQP's constraints, NSGA-II's fitness): a coarser grid
+// and quadrature than analyze()'s defaults, and no position extrema (nothing limits
+// them). What a search returns is certified with the defaults.
+inline constexpr AnalysisOptions kSearchAnalysis{16, 2, 8, 1};
+
 struct OptimizeOptions {
   int max_evaluations = 400;
   double relative_tolerance = 1e-7;  // on the objective and the variables
@@ -48,7 +53,7 @@ struct OptimizeOptions {
   int peaks_per_constraint = 3;
   // Coarser than analyze()'s defaults, for speed; every result is re-verified with the
   // defaults before it is returned.
-  AnalysisOptions analysis{16, 2, 8};
+  AnalysisOptions analysis = kSearchAnalysis;
   // Where SLSQP starts; by default feasible_start(), scaled to the fixed total time.
   std::optional<Candidate> start;
   RelativeBounds relative;
