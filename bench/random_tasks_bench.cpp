@@ -54,7 +54,7 @@ planner::Task converted(planner::Task task, planner::Units units, double factor)
     for (double& x : *list) x *= factor;
   }
   for (planner::EndConditions* end : {&task.boundary.start, &task.boundary.end}) {
-    for (std::optional<double>* x : {&end->velocity, &end->acceleration, &end->jerk}) {
+    for (auto* x : {&end->velocity, &end->acceleration, &end->jerk}) {
       if (*x) **x *= factor;
     }
   }
@@ -73,7 +73,7 @@ planner::Task in_radians(planner::Task task) {
 // "null" when time scaling is exact (every prescribed end value 0), else "moving".
 std::string ends_kind(const planner::Task& task) {
   for (const planner::EndConditions* end : {&task.boundary.start, &task.boundary.end}) {
-    for (const std::optional<double>* x : {&end->velocity, &end->acceleration, &end->jerk}) {
+    for (const auto* x : {&end->velocity, &end->acceleration, &end->jerk}) {
       if (*x && **x != 0.0) return "moving";
     }
   }

@@ -35,9 +35,11 @@ TEST_P(InterpolationConditions, WaypointsAndBoundaryConditionsHold) {
   Task task = load_example("puma560.yaml");
   task.interpolation.kernel = GetParam().kernel;
   task.interpolation.form = GetParam().form;
-  // Non-zero boundary values, and a free jerk at the end, so that every branch counts.
-  task.boundary.start = {5.0, -2.0, 1.0};
-  task.boundary.end = {-3.0, 4.0, std::nullopt};
+  // Non-zero boundary values, different per joint (a robot's moving state), and a free
+  // jerk at the end, so that every branch counts.
+  task.boundary.start = {std::vector<double>{5.0, -7.5, 0.0, 12.0, -1.0, 3.0}, -2.0,
+                         std::vector<double>{1.0, 0.0, -4.0, 2.5, 6.0, -3.0}};
+  task.boundary.end = {-3.0, std::vector<double>{4.0, -6.0, 0.5, 0.0, 9.0, -2.0}, std::nullopt};
   const Trajectory trajectory = build(task);
   ASSERT_EQ(trajectory.joint_count(), 6);
   for (int j = 0; j < trajectory.joint_count(); ++j) {
@@ -52,10 +54,10 @@ TEST_P(InterpolationConditions, WaypointsAndBoundaryConditionsHold) {
       const auto& start = task.boundary.start.of_order(k);
       const auto& end = task.boundary.end.of_order(k);
       if (start) {
-        EXPECT_NEAR(trajectory.derivative(j, k, 0.0), *start, 1e-9 * order_scale) << "joint " << j << " k " << k;
+        EXPECT_NEAR(trajectory.derivative(j, k, 0.0), (*start)[j], 1e-9 * order_scale) << "joint " << j << " k " << k;
       }
       if (end) {
-        EXPECT_NEAR(trajectory.derivative(j, k, trajectory.duration()), *end, 1e-9 * order_scale)
+        EXPECT_NEAR(trajectory.derivative(j, k, trajectory.duration()), (*end)[j], 1e-9 * order_scale)
             << "joint " << j << " k " << k;
       }
     }

@@ -122,12 +122,23 @@ TEST(Optimize, ZeroLimitIsInfeasibleNamingJointAndQuantity) {
   EXPECT_EQ(result.error().code, ErrorCode::infeasible);
 }
 
-TEST(Optimize, BoundaryValueAboveItsLimitIsInfeasible) {
+// Beyond its limit an end value contradicts the task itself: bad input, naming the
+// field and the joint. On the limit it is valid, but no plan keeps the margin.
+TEST(Optimize, BoundaryValueBeyondItsLimitIsBadInputOnItInfeasible) {
   Task task = load_example("puma560.yaml");
-  task.boundary.start.velocity = 120.0;  // q1's limit is 100
-  const Result<Optimized> result = optimize(task, {Objective::Mode::min_time, 1, 0, 0});
+  task.boundary.start.velocity = std::vector<double>{50.0, 96.0, 0.0, 0.0, 0.0, 0.0};  // q2's limit is 95
+  Result<Optimized> result = optimize(task, {Objective::Mode::min_time, 1, 0, 0});
   ASSERT_FALSE(result.ok());
-  EXPECT_NE(result.error().message.find("q1 velocity at the start"), std::string::npos) << result.error().message;
+  EXPECT_NE(result.error().message.find("boundary.start.velocity[1]: 96 is beyond joint q2's velocity limit 95"),
+            std::string::npos)
+      << result.error().message;
+  EXPECT_EQ(result.error().code, ErrorCode::bad_input);
+  task.boundary.start.velocity = std::vector<double>{50.0, 95.0, 0.0, 0.0, 0.0, 0.0};
+  result = optimize(task, {Objective::Mode::min_time, 1, 0, 0});
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.error().message.find("q2 velocity at the start is prescribed as 95, on its limit 95"),
+            std::string::npos)
+      << result.error().message;
   EXPECT_EQ(result.error().code, ErrorCode::infeasible);
 }
 

@@ -86,7 +86,7 @@ inline planner::Task random_task(std::uint64_t seed, int index) {
       for (double& x : *list) x *= to_rad;
     }
     for (planner::EndConditions* end : {&task.boundary.start, &task.boundary.end}) {
-      for (std::optional<double>* x : {&end->velocity, &end->acceleration, &end->jerk}) {
+      for (auto* x : {&end->velocity, &end->acceleration, &end->jerk}) {
         if (*x) **x *= to_rad;
       }
     }

@@ -156,6 +156,27 @@ TEST(Task, BoundaryValuesAreKeptAndAnOmittedEndKeepsTheDefault) {
   expect_all_zero(task.boundary.end);
 }
 
+// A robot's moving state: one value per joint; a scalar is the same for every joint.
+TEST(Task, EndConditionsAreOnePerJointOrOneForAll) {
+  const Task task = parse_ok(minimal_with("boundary:\n"
+                                          "  start: {velocity: [1.5, -2], acceleration: 0.25, jerk: [0, 0]}\n"
+                                          "  end: {velocity: [0, 3], acceleration: ~}\n"));
+  const EndConditions& start = task.boundary.start;
+  ASSERT_TRUE(start.velocity && start.acceleration && start.jerk);
+  EXPECT_EQ(start.velocity->values(), (std::vector<double>{1.5, -2.0}));
+  EXPECT_EQ((*start.velocity)[0], 1.5);
+  EXPECT_EQ((*start.velocity)[1], -2.0);
+  EXPECT_TRUE(start.acceleration->is_single());
+  EXPECT_EQ((*start.acceleration)[1], 0.25);
+  EXPECT_EQ(start.jerk, 0.0);  // every joint's value is 0
+  EXPECT_FALSE(start.at_rest(0));
+  EXPECT_EQ((*task.boundary.end.velocity)[1], 3.0);
+  EXPECT_FALSE(task.boundary.end.acceleration);
+  EXPECT_FALSE(task.boundary.end.jerk);
+  EXPECT_TRUE(task.boundary.end.at_rest(0));
+  EXPECT_FALSE(task.boundary.end.at_rest(1));
+}
+
 TEST(Task, EmptyEndLeavesEveryDerivativeFree) {
   const Task task = parse_ok(minimal_with("boundary: {end: {}}\n"));
   for (int k = 1; k <= 3; ++k) EXPECT_FALSE(task.boundary.end.of_order(k).has_value());
@@ -381,6 +402,20 @@ const BadInput kBadInputs[] = {
      "t.yaml:5: waypoints[1][1]: ", "expected a number, got nothing"},
     {"BoundaryValueNotANumber", minimal_with("boundary: {end: {jerk: fast}}\n"),
      "t.yaml:6: boundary.end.jerk: ", "expected a number, got 'fast'"},
+    {"BoundaryListTooLong", minimal_with("boundary:\n  start: {velocity: [1, 2, 3]}\n"),
+     "t.yaml:7: boundary.start.velocity: ", "expected 2 values (one per joint, or a single number), got 3"},
+    {"BoundaryListNotFinite", minimal_with("boundary:\n  end: {acceleration: [0, .nan]}\n"),
+     "t.yaml:7: boundary.end.acceleration[1]: ", "expected a finite number, got '.nan'"},
+    {"BoundaryListFreeAtOneJoint", minimal_with("boundary:\n  start: {jerk: [0, ~]}\n"),
+     "t.yaml:7: boundary.start.jerk[1]: ", "~ (free) applies to every joint"},
+    {"BoundaryAboveItsJointsLimit",
+     minimal_with("limits: {velocity: [10, 20], acceleration: [10, 20], jerk: [10, 20]}\n"
+                  "boundary:\n  start: {velocity: [5, -20.5]}\n"),
+     "t.yaml: boundary.start.velocity[1]: ", "-20.5 is beyond joint b's velocity limit 20"},
+    {"BoundaryScalarAboveALimit",
+     minimal_with("limits: {velocity: [10, 20], acceleration: [10, 20], jerk: [10, 20]}\n"
+                  "boundary:\n  end: {jerk: 15}\n"),
+     "t.yaml: boundary.end.jerk: ", "15 is beyond joint a's jerk limit 10"},
 
     // Names from a fixed set.
     {"UnknownKernel", minimal_with("interpolation: {kernel: spline}\n"),
@@ -450,7 +485,15 @@ TEST(TaskValidation, ShapesThatDisagreeAreBadInputNamingTheField) {
       {"one knot", [](Task& t) { t.waypoints.conservativeResize(1, Eigen::NoChange); },
        "waypoints: expected at least 2 rows"},
       {"two joints of one name", [](Task& t) { t.joints[4] = t.joints[1]; }, "joints[4]: duplicate joint name"},
-      {"an infinite end velocity", [](Task& t) { t.boundary.end.velocity = HUGE_VAL; }, "boundary.end: not a finite"},
+      {"an infinite end velocity", [](Task& t) { t.boundary.end.velocity = HUGE_VAL; }, "boundary.end.velocity: not a finite"},
+      {"a start velocity short", [](Task& t) { t.boundary.start.velocity = std::vector<double>(5, 0.0); },
+       "boundary.start.velocity: expected 6 values (one per joint, or a single number), got 5"},
+      {"a NaN end jerk of one joint",
+       [](Task& t) { t.boundary.end.jerk = std::vector<double>{0, 0, 0, std::nan(""), 0, 0}; },
+       "boundary.end.jerk[3]: not a finite number"},
+      {"a start acceleration over q5's limit",
+       [](Task& t) { t.boundary.start.acceleration = std::vector<double>{0, 0, 0, 0, -90.5, 0}; },
+       "boundary.start.acceleration[4]: -90.5 is beyond joint q5's acceleration limit 90"},
       {"bounds upside down", [](Task& t) { t.bounds.sigma = {2.0, 1.0}; }, "bounds.sigma: minimum must be"},
   };
   for (const Case& c : cases) {

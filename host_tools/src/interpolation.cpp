@@ -19,7 +19,7 @@ struct Condition {
   int point;  // index of x in System::points
   int order;
   int waypoint_row;  // ≥ 0: the value is waypoints(row, joint); < 0: a boundary value
-  double boundary_value;
+  const JointValues* boundary_value;  // one per joint; the task's, which outlives the system
 };
 
 // One column: the basis function sign · φ^(order)(t − center).
@@ -57,7 +57,7 @@ struct System {
     list.push_back(location);
     return static_cast<int>(list.size() - 1);
   }
-  void add_condition(const Location& at, int order, int waypoint_row, double value) {
+  void add_condition(const Location& at, int order, int waypoint_row, const JointValues* value) {
     conditions.push_back({at.x, index_of(points, at), order, waypoint_row, value});
   }
   void add_column(const Location& at, int order, double sign) {
@@ -71,7 +71,7 @@ System assemble(const std::vector<double>& knots, const Boundary& boundary, cons
   const std::size_t m = knots.size();
   for (std::size_t i = 0; i < m; ++i) {
     const Location knot{knots[i], static_cast<int>(i), 0.0, 0};
-    system.add_condition(knot, 0, static_cast<int>(i), 0.0);
+    system.add_condition(knot, 0, static_cast<int>(i), nullptr);
     system.add_column(knot, 0, 1.0);
   }
   struct End {
@@ -85,13 +85,13 @@ System assemble(const std::vector<double>& knots, const Boundary& boundary, cons
   for (const End& end : ends) {
     int virtual_index = 0;
     for (int k = 1; k <= 3; ++k) {
-      const std::optional<double>& value = end.conditions->of_order(k);
+      const std::optional<JointValues>& value = end.conditions->of_order(k);
       if (!value) {
         continue;
       }
       const double x = knots[static_cast<std::size_t>(end.knot)];
       const Location at_end{x, end.knot, 0.0, 0};
-      system.add_condition(at_end, k, -1, *value);
+      system.add_condition(at_end, k, -1, &*value);
       if (settings.form == Form::hermite) {
         // The Hermite–Birkhoff basis function of the functional "k-th derivative at
         // x_e" is ∂^k/∂y^k φ(t − y) at y = x_e, i.e. (−1)^k φ^(k)(t − x_e); this
@@ -200,7 +200,7 @@ Result<JointTrajectory> solve_joint(const System& system, const Eigen::MatrixXd&
   Vector y(n);
   for (Eigen::Index i = 0; i < n; ++i) {
     const Condition& row = system.conditions[static_cast<std::size_t>(i)];
-    y(i) = row_scale(i) * (row.waypoint_row >= 0 ? waypoints(row.waypoint_row, joint) : row.boundary_value);
+    y(i) = row_scale(i) * (row.waypoint_row >= 0 ? waypoints(row.waypoint_row, joint) : (*row.boundary_value)[joint]);
     for (Eigen::Index c = 0; c < n; ++c) {
       const Column& column = system.columns[static_cast<std::size_t>(c)];
       const auto pair = static_cast<std::size_t>(row.point) * centre_count + static_cast<std::size_t>(column.centre);
@@ -252,7 +252,7 @@ Result<JointTrajectory> solve_joint(const System& system, const Eigen::MatrixXd&
   return result;
 }
 
-// A joint asked not to move: every waypoint the same and every prescribed end value 0.
+// A joint asked not to move: every waypoint the same and its every prescribed end value 0.
 // No finite sum of kernels is constant, and the interpolant of constant data wanders
 // between the knots (by ~0.3 % of the value for MQ at σ ≈ h/2) and moves at the ends.
 // One centred term of a kernel so wide (σ = 10⁶·T) that over [0, T] it is flat to 1e-13
@@ -262,12 +262,7 @@ bool stands_still(const Eigen::MatrixXd& waypoints, std::size_t joint, const Bou
   for (Eigen::Index i = 1; i < waypoints.rows(); ++i) {
     if (waypoints(i, j) != waypoints(0, j)) return false;
   }
-  for (const EndConditions* end : {&boundary.start, &boundary.end}) {
-    for (int k = 1; k <= 3; ++k) {
-      if (end->of_order(k) && *end->of_order(k) != 0.0) return false;
-    }
-  }
-  return true;
+  return boundary.start.at_rest(static_cast<int>(joint)) && boundary.end.at_rest(static_cast<int>(joint));
 }
 
 JointTrajectory still_joint(const std::string& name, KernelType kernel, double value, double duration,
@@ -350,6 +345,15 @@ Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<
   if (problem.intervals.size() != m - 1 || problem.sigma.size() != n || problem.joint_names.size() != n) {
     return Error{"interpolation: " + std::to_string(m) + " waypoints need " + std::to_string(m - 1) +
                  " intervals and " + std::to_string(n) + " joints need as many sigma values and names"};
+  }
+  for (const EndConditions* end : {&problem.boundary->start, &problem.boundary->end}) {
+    for (int k = 1; k <= 3; ++k) {
+      const std::size_t given = end->of_order(k) ? end->of_order(k)->values().size() : 1;
+      if (given != 1 && given != n) {
+        return Error{"interpolation: an end condition has " + std::to_string(given) + " values for " +
+                     std::to_string(n) + " joints (one per joint, or one for all)"};
+      }
+    }
   }
   Trajectory trajectory;
   trajectory.kernel = problem.settings.kernel;

@@ -74,11 +74,15 @@ std::optional<Error> hopeless(const Task& task) {
         return Error{"infeasible: " + quantity + " limit is 0, and an interpolated joint always moves",
                      ErrorCode::infeasible};
       }
+      // An end value beyond its limit is bad input (validate(Task)); one on the limit is
+      // valid but leaves no room for the planning margin, and the peak is at least it.
       for (const auto* end : {&task.boundary.start, &task.boundary.end}) {
-        const std::optional<double>& value = end->of_order(k);
-        if (value && std::abs(*value) > limit) {
+        const std::optional<JointValues>& value = end->of_order(k);
+        if (value && std::abs((*value)[j]) > limit * (1.0 - 0.5 * kPlanningMargin)) {
+          const auto [shown, shown_limit] = distinguishable(std::abs((*value)[j]), limit);
           return Error{"infeasible: " + quantity + " at the " + (end == &task.boundary.start ? "start" : "end") +
-                       " is prescribed as " + format_number(*value) + ", above its limit " + format_number(limit),
+                       " is prescribed as " + ((*value)[j] < 0.0 ? "-" : "") + shown + ", on its limit " +
+                       shown_limit + " (plans keep " + format_number(100.0 * kPlanningMargin) + " % inside it)",
                        ErrorCode::infeasible};
         }
       }

@@ -122,16 +122,18 @@ std::vector<double> positive_list(const json& value, const std::string& path, st
   return out;
 }
 
+// A single value for every joint is written as a number, as plans always were; one
+// per joint as a list.
 json end_object(const EndConditions& end) {
   json object = json::object();
   for (int k = 1; k <= 3; ++k) {
-    const std::optional<double>& value = end.of_order(k);
-    object[kEndKeys[k - 1]] = value ? json(*value) : json(nullptr);
+    const std::optional<JointValues>& value = end.of_order(k);
+    object[kEndKeys[k - 1]] = !value ? json(nullptr) : value->is_single() ? json(value->values()[0]) : json(value->values());
   }
   return object;
 }
 
-EndConditions parse_end(const json& object, const std::string& path) {
+EndConditions parse_end(const json& object, const std::string& path, std::size_t joints) {
   if (!object.is_object()) throw Invalid{path, "expected an object"};
   for (const auto& [key, value] : object.items()) {
     if (key != "velocity" && key != "acceleration" && key != "jerk") {
@@ -139,10 +141,22 @@ EndConditions parse_end(const json& object, const std::string& path) {
     }
   }
   EndConditions end{std::nullopt, std::nullopt, std::nullopt};
-  std::optional<double>* slots[3] = {&end.velocity, &end.acceleration, &end.jerk};
+  std::optional<JointValues>* slots[3] = {&end.velocity, &end.acceleration, &end.jerk};
   for (int k = 0; k < 3; ++k) {
     const auto it = object.find(kEndKeys[k]);
-    if (it != object.end() && !it->is_null()) *slots[k] = number(*it, join(path, kEndKeys[k]));
+    if (it == object.end() || it->is_null()) continue;
+    const std::string key_path = join(path, kEndKeys[k]);
+    if (!it->is_array()) {
+      *slots[k] = JointValues(number(*it, key_path));
+      continue;
+    }
+    if (it->size() != joints) {
+      throw Invalid{key_path, "expected " + std::to_string(joints) + " values (one per joint), got " +
+                                  std::to_string(it->size())};
+    }
+    std::vector<double> values;
+    for (std::size_t j = 0; j < joints; ++j) values.push_back(number((*it)[j], key_path + "[" + std::to_string(j) + "]"));
+    *slots[k] = JointValues(std::move(values));
   }
   return end;
 }
@@ -252,8 +266,8 @@ Plan parse_document(const json& root) {
   }
   if (root.contains("boundary")) {
     const json& boundary = root["boundary"];
-    plan.boundary = Boundary{parse_end(member(boundary, "start", "boundary"), "boundary.start"),
-                             parse_end(member(boundary, "end", "boundary"), "boundary.end")};
+    plan.boundary = Boundary{parse_end(member(boundary, "start", "boundary"), "boundary.start", n),
+                             parse_end(member(boundary, "end", "boundary"), "boundary.end", n)};
   }
   if (root.contains("solver") && root["solver"].is_object()) {
     const json& solver = root["solver"];

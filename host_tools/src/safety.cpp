@@ -152,7 +152,7 @@ SafetyReport check_safety(const Profiles& trajectory, const SafetyExpectations& 
       for (const bool at_end : {false, true}) {
         const EndConditions& end = at_end ? expectations.boundary->end : expectations.boundary->start;
         for (int order = 1; order <= 3; ++order) {
-          const std::optional<double>& required = end.of_order(order);
+          const std::optional<JointValues>& required = end.of_order(order);
           if (!required) continue;
           // The scale a deviation is judged on: the limit, or the motion's own peak.
           double scale = expectations.limits
@@ -162,7 +162,7 @@ SafetyReport check_safety(const Profiles& trajectory, const SafetyExpectations& 
           report.ends.push_back({.joint = j,
                                  .at_end = at_end,
                                  .order = order,
-                                 .required = *required,
+                                 .required = (*required)[j],
                                  .actual = trajectory.derivative(j, order, at_end ? T : 0.0),
                                  .tolerance = tolerances.derivative * scale});
         }

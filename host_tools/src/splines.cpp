@@ -124,7 +124,7 @@ Result<SplineTrajectory> interpolate_spline(SplineKind kind, const Task& task, c
     for (int e = 0; e < 2; ++e) {
       const int piece = e == 0 ? 0 : pieces - 1;
       const double tau = e == 0 ? 0.0 : last_h;
-      for (int k : ends[e].orders) rows.push_back({piece, tau, k, -1, *conditions[e]->of_order(k)});
+      for (int k : ends[e].orders) rows.push_back({piece, tau, k, -1, (*conditions[e]->of_order(k))[joint]});
       for (int k : ends[e].natural) rows.push_back({piece, tau, k, -1, 0.0});
     }
     if (static_cast<int>(rows.size()) != unknowns) {

@@ -19,6 +19,7 @@
 #include "mqrbf/planner/did_you_mean.hpp"
 #include "mqrbf/planner/escape.hpp"
 #include "mqrbf/planner/files.hpp"
+#include "mqrbf/planner/safety.hpp"
 
 namespace mqrbf::planner {
 namespace {
@@ -185,7 +186,7 @@ class TaskReader {
     const std::optional<Field> sigma = member(root, "sigma");
     task.sigma = sigma ? read_sigma(*sigma, joints) : std::vector<double>(joints, 1.0);
     if (const std::optional<Field> boundary = member(root, "boundary")) {
-      task.boundary = read_boundary(*boundary);
+      task.boundary = read_boundary(*boundary, joints);
     }
     if (const std::optional<Field> interpolation = member(root, "interpolation")) {
       task.interpolation = read_interpolation(*interpolation);
@@ -367,21 +368,32 @@ class TaskReader {
     return numbers(field, joints, "one per joint, or a single number", Bound::positive);
   }
 
-  Boundary read_boundary(const Field& map) const {
+  Boundary read_boundary(const Field& map, std::size_t joints) const {
     expect_keys(map, kBoundaryKeys);
     Boundary boundary;
-    if (const std::optional<Field> start = member(map, "start")) boundary.start = read_end(*start);
-    if (const std::optional<Field> end = member(map, "end")) boundary.end = read_end(*end);
+    if (const std::optional<Field> start = member(map, "start")) boundary.start = read_end(*start, joints);
+    if (const std::optional<Field> end = member(map, "end")) boundary.end = read_end(*end, joints);
     return boundary;
   }
 
-  // A listed end constrains exactly the derivatives it names; the rest are free.
-  EndConditions read_end(const Field& map) const {
+  // A listed end constrains exactly the derivatives it names; the rest are free. Each is
+  // one number for every joint or a list of one per joint (a robot's moving state).
+  EndConditions read_end(const Field& map, std::size_t joints) const {
     expect_keys(map, kDerivativeKeys);
-    const auto value = [&](std::string_view key) -> std::optional<double> {
+    const auto value = [&](std::string_view key) -> std::optional<JointValues> {
       const std::optional<Field> field = member(map, key);
       if (!field || field->node.IsNull()) return std::nullopt;
-      return number(*field, Bound::any);
+      if (field->node.IsScalar()) return JointValues(number(*field, Bound::any));
+      if (field->node.IsSequence()) {
+        for (std::size_t j = 0; j < field->node.size() && j < joints; ++j) {
+          // The joints share the system's rows: a derivative is free at all of them or none.
+          if (field->node[j].IsNull()) {
+            fail(element(*field, j), "~ (free) applies to every joint: give a number here, or ~ for the whole " +
+                                         std::string(key));
+          }
+        }
+      }
+      return JointValues(numbers(*field, joints, "one per joint, or a single number", Bound::any));
     };
     return EndConditions{value("velocity"), value("acceleration"), value("jerk")};
   }
@@ -465,7 +477,7 @@ class TaskReader {
 
 }  // namespace
 
-const std::optional<double>& EndConditions::of_order(int k) const {
+const std::optional<JointValues>& EndConditions::of_order(int k) const {
   switch (k) {
     case 1:
       return velocity;
@@ -476,8 +488,15 @@ const std::optional<double>& EndConditions::of_order(int k) const {
     default:
       break;
   }
-  static constexpr std::optional<double> kFree;
+  static const std::optional<JointValues> kFree;
   return kFree;
+}
+
+bool EndConditions::at_rest(int joint) const {
+  for (int k = 1; k <= 3; ++k) {
+    if (of_order(k) && (*of_order(k))[joint] != 0.0) return false;
+  }
+  return true;
 }
 
 Result<bool> validate(const Objective& objective) {
@@ -556,9 +575,30 @@ Result<bool> validate(const Task& task) {
       if (Result<bool> ok = list_of(kNames[k - 1], task.limits->of_order(k), joints, true); !ok) return ok;
     }
   }
+  // One value for every joint, or one per joint; each finite and, with limits, within its
+  // joint's limit: a motion cannot start or end faster than the joint may move.
   for (const auto& [end, name] : {std::pair{&task.boundary.start, "boundary.start"}, {&task.boundary.end, "boundary.end"}}) {
+    static constexpr const char* kKeys[] = {"velocity", "acceleration", "jerk"};
     for (int k = 1; k <= 3; ++k) {
-      if (end->of_order(k) && !std::isfinite(*end->of_order(k))) return bad(name, "not a finite number");
+      const std::optional<JointValues>& given = end->of_order(k);
+      if (!given) continue;
+      const std::string field = std::string(name) + "." + kKeys[k - 1];
+      const std::vector<double>& values = given->values();
+      if (values.size() != 1 && values.size() != joints) {
+        return bad(field, "expected " + count(joints) + " values (one per joint, or a single number), got " +
+                              count(values.size()));
+      }
+      for (std::size_t j = 0; j < joints; ++j) {
+        const std::string at = given->is_single() ? field : field + "[" + count(j) + "]";
+        const double value = (*given)[j];
+        if (!std::isfinite(value)) return bad(at, "not a finite number");
+        const double limit = task.limits ? task.limits->of_order(k)[j] : HUGE_VAL;
+        if (std::abs(value) > limit) {
+          const auto [shown, shown_limit] = distinguishable(std::abs(value), limit);
+          return bad(at, (value < 0.0 ? "-" : "") + shown + " is beyond joint " + escape::visible(task.joints[j]) +
+                             "'s " + kKeys[k - 1] + " limit " + shown_limit);
+        }
+      }
     }
   }
   const InterpolationSettings& interpolation = task.interpolation;

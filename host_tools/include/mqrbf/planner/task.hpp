@@ -2,8 +2,12 @@
 // A planning task as read from a task file (YAML). The schema is documented in
 // docs/task-format.md and is a contract: fields may be added, never renamed.
 
+#include <algorithm>
 #include <cmath>
+#include <concepts>
+#include <cstddef>
 #include <filesystem>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -20,14 +24,54 @@ namespace mqrbf::planner {
 enum class Units { deg, rad };
 enum class Form { paper, hermite };
 
-// Prescribed derivatives at one end of the motion; an empty optional leaves it free.
+// One value per joint, or a single value that holds for every joint: what a scalar in a
+// task file means, and what `EndConditions{0.0, 0.0, 0.0}` says in code without knowing
+// the number of joints. validate(Task) accepts 1 or joint_count() values.
+class JointValues {
+ public:
+  JointValues(double every_joint) : values_{every_joint} {}  // NOLINT: implicit, a scalar is all joints
+  JointValues(std::vector<double> per_joint) : values_(std::move(per_joint)) {}
+  JointValues(std::initializer_list<double> per_joint) : values_(per_joint) {}
+
+  template <std::integral Index>
+  double operator[](Index joint) const {
+    return values_.size() == 1 ? values_[0] : values_[static_cast<std::size_t>(joint)];
+  }
+  // What was given: one value, or one per joint.
+  const std::vector<double>& values() const { return values_; }
+  bool is_single() const { return values_.size() == 1; }
+  JointValues& operator*=(double factor) {
+    for (double& x : values_) x *= factor;
+    return *this;
+  }
+  // The same value at every joint: a single 0 equals six 0s, and `v == 0.0` says that
+  // every joint's value is 0.
+  friend bool operator==(const JointValues& a, const JointValues& b) {
+    if (a.values_.empty() || b.values_.empty()) return a.values_.empty() && b.values_.empty();
+    if (a.values_.size() != b.values_.size() && !a.is_single() && !b.is_single()) return false;
+    const std::size_t joints = std::max(a.values_.size(), b.values_.size());
+    for (std::size_t j = 0; j < joints; ++j) {
+      if (a[j] != b[j]) return false;
+    }
+    return true;
+  }
+
+ private:
+  std::vector<double> values_;
+};
+
+// Prescribed derivatives at one end of the motion, per joint; an empty optional leaves
+// that derivative free at every joint. (Free or prescribed is one choice for all joints:
+// they share the rows of one interpolation system, only its right-hand side differs.)
 struct EndConditions {
-  std::optional<double> velocity;
-  std::optional<double> acceleration;
-  std::optional<double> jerk;
+  std::optional<JointValues> velocity;
+  std::optional<JointValues> acceleration;
+  std::optional<JointValues> jerk;
 
   // Derivative order k (1 = velocity, 2 = acceleration, 3 = jerk).
-  const std::optional<double>& of_order(int k) const;
+  const std::optional<JointValues>& of_order(int k) const;
+  // Every prescribed value of this joint is 0 (a free one does not count).
+  bool at_rest(int joint) const;
 };
 
 struct Boundary {
