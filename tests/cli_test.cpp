@@ -194,6 +194,36 @@ TEST_F(Cli, PlanInfeasibleTaskExitsOneNamingJointAndQuantity) {
   EXPECT_NE(r.err.find("joint b acceleration"), std::string::npos) << r.err;
 }
 
+// Per-joint end conditions that do not fit the task: one line, exit 2, no plan written.
+TEST_F(Cli, PlanRefusesPerJointEndConditionsThatDoNotFitTheTask) {
+  const std::string head =
+      "units: deg\njoints: [a, b, c]\nlimits:\n  velocity: [100, 80, 90]\n  acceleration: [60, 70, 80]\n"
+      "  jerk: [60, 66, 85]\nwaypoints:\n  - [0, 0, 0]\n  - [10, 20, 30]\nboundary:\n";
+  const struct {
+    const char* name;
+    const char* boundary;
+    const char* mention;
+  } cases[] = {
+      {"short.yaml", "  start: {velocity: [1, 2]}\n",
+       "short.yaml:11: boundary.start.velocity: expected 3 values (one per joint, or a single number), got 2"},
+      {"nan.yaml", "  end: {acceleration: [0, .nan, 0]}\n", "nan.yaml:11: boundary.end.acceleration[1]: expected a finite number"},
+      {"fast.yaml", "  start: {velocity: [10, 85, 0]}\n",
+       "fast.yaml: boundary.start.velocity[1]: 85 is beyond joint b's velocity limit 80"},
+  };
+  for (const auto& c : cases) {
+    const fs::path task = write(c.name, head + c.boundary);
+    const fs::path plan = dir_ / "out.plan.json";
+    expect_bad_input(run("plan " + task.string() + " --min-time -o " + plan.string()), c.mention);
+    EXPECT_FALSE(fs::exists(plan)) << c.name;
+  }
+  // The same task with a moving start inside the limits plans.
+  const fs::path task = write("moving.yaml", head + "  start: {velocity: [10, -20, 5], acceleration: [0, 5, -5]}\n");
+  const Outcome r = run("plan " + task.string() + " --total-time 4 -o " + (dir_ / "moving.plan.json").string());
+  EXPECT_EQ(r.status, 0) << r.err;
+  const nlohmann::json json = nlohmann::json::parse(slurp(dir_ / "moving.plan.json"));
+  EXPECT_EQ(json["boundary"]["start"]["velocity"], nlohmann::json::parse("[10, -20, 5]"));
+}
+
 TEST_F(Cli, CompareAndParetoBadInput) {
   expect_bad_input(run("compare " + example("puma560.yaml")), "--total-time");
   expect_bad_input(run("compare " + example("single_link.yaml") + " --total-time 9"), "limits");

@@ -103,6 +103,39 @@ TEST(PlanFile, RejectsBadPlansNamingTheField) {
   expect_error(parse_plan(std::string(40, '[') + std::string(40, ']'), "p.json"), "nested deeper than 32 levels");
 }
 
+// Per-joint end conditions are kept per joint (a JSON list); a single value for every
+// joint is written as a number, as plans before per-joint ends were, and such a plan,
+// with numbers, still reads.
+TEST(PlanFile, EndConditionsPerJointRoundTripAndOldPlansStillRead) {
+  Task task = load_example("puma560.yaml");
+  task.boundary.start.velocity = std::vector<double>{20.0, -15.0, 10.0, 0.0, -25.0, 5.0};
+  task.boundary.end.jerk.reset();
+  const Plan plan = make_plan(task, build(task));
+  const nlohmann::json json = nlohmann::json::parse(plan_to_json(plan));
+  EXPECT_EQ(json["boundary"]["start"]["velocity"], nlohmann::json::parse("[20, -15, 10, 0, -25, 5]"));
+  EXPECT_EQ(json["boundary"]["start"]["acceleration"], 0.0);
+  EXPECT_TRUE(json["boundary"]["end"]["jerk"].is_null());
+  const Result<Plan> parsed = parse_plan(json.dump(), "p.json");
+  ASSERT_TRUE(parsed.ok()) << parsed.error().message;
+  ASSERT_TRUE(parsed->boundary && parsed->boundary->start.velocity);
+  EXPECT_EQ(parsed->boundary->start.velocity->values(), (std::vector<double>{20.0, -15.0, 10.0, 0.0, -25.0, 5.0}));
+  EXPECT_TRUE(parsed->boundary->start.acceleration->is_single());
+  EXPECT_FALSE(parsed->boundary->end.jerk);
+
+  nlohmann::json wrong = json;
+  wrong["boundary"]["start"]["velocity"].erase(0);
+  const Result<Plan> short_list = parse_plan(wrong.dump(), "p.json");
+  ASSERT_FALSE(short_list.ok());
+  EXPECT_NE(short_list.error().message.find("boundary.start.velocity: expected 6 values (one per joint), got 5"),
+            std::string::npos)
+      << short_list.error().message;
+  wrong = json;
+  wrong["boundary"]["end"]["velocity"] = "fast";
+  const Result<Plan> text = parse_plan(wrong.dump(), "p.json");
+  ASSERT_FALSE(text.ok());
+  EXPECT_NE(text.error().message.find("boundary.end.velocity"), std::string::npos) << text.error().message;
+}
+
 TEST(PlanFile, NestingUpToTheLimitParses) {
   // 32 levels are read (and then refused for what they hold, not for their depth).
   const Result<Plan> deep = parse_plan("{\"name\": " + std::string(31, '[') + std::string(31, ']') + "}", "p.json");

@@ -19,7 +19,6 @@
 #include "mqrbf/planner/did_you_mean.hpp"
 #include "mqrbf/planner/escape.hpp"
 #include "mqrbf/planner/files.hpp"
-#include "mqrbf/planner/safety.hpp"
 
 namespace mqrbf::planner {
 namespace {
@@ -100,6 +99,19 @@ std::string join(Keys keys) {
     out += key;
   }
   return out;
+}
+
+// "95.0000001 is beyond ... limit 95": as many digits as tell a value from its limit.
+// (safety.hpp's distinguishable() does the same; the task reader is built alone, in
+// the fuzzer, and stays free of the verdict.)
+std::pair<std::string, std::string> apart(double value, double limit) {
+  char a[32];
+  char b[32];
+  for (int digits = 4;; ++digits) {
+    std::snprintf(a, sizeof a, "%.*g", digits, value);
+    std::snprintf(b, sizeof b, "%.*g", digits, limit);
+    if (std::string_view(a) != std::string_view(b) || digits >= 17) return {a, b};
+  }
 }
 
 // A near miss is almost always a typo; naming the intended key saves a trip to the docs.
@@ -594,7 +606,7 @@ Result<bool> validate(const Task& task) {
         if (!std::isfinite(value)) return bad(at, "not a finite number");
         const double limit = task.limits ? task.limits->of_order(k)[j] : HUGE_VAL;
         if (std::abs(value) > limit) {
-          const auto [shown, shown_limit] = distinguishable(std::abs(value), limit);
+          const auto [shown, shown_limit] = apart(std::abs(value), limit);
           return bad(at, (value < 0.0 ? "-" : "") + shown + " is beyond joint " + escape::visible(task.joints[j]) +
                              "'s " + kKeys[k - 1] + " limit " + shown_limit);
         }

@@ -291,6 +291,42 @@ TEST_F(Verify, TighterLimitsMovedWaypointsOrOtherEndConditionsFail) {
   EXPECT_NE(ends.out.find("velocity at the end is"), std::string::npos) << ends.out;
 }
 
+// A plan from a moving start (each joint its own velocity and acceleration at t = 0)
+// meets its task; against a task that asks q3 for another start velocity, verify names
+// that joint, and the JSON report carries each joint's required value.
+TEST_F(Verify, PerJointEndConditionsAreCheckedJointByJoint) {
+  const std::string rest = "start: {velocity: 0, acceleration: 0, jerk: 0}";
+  const std::string moving = task_with("moving.yaml", rest,
+                                       "start: {velocity: [20, -15, 10, 0, -25, 5], acceleration: [10, -8, 0, 15, -5, 3], "
+                                       "jerk: 0}");
+  ASSERT_EQ(run("plan " + moving + " --total-time 10 -o " + path("moving.plan.json")).status, 0);
+  const Outcome met = run("verify " + path("moving.plan.json") + " --limits " + moving);
+  EXPECT_EQ(met.status, 0) << met.err << met.out;
+  EXPECT_NE(met.out.find("end conditions: 36 of 36 met"), std::string::npos) << met.out;
+
+  const std::string other = task_with("other.yaml", rest,
+                                      "start: {velocity: [20, -15, 12, 0, -25, 5], acceleration: [10, -8, 0, 15, -5, 3], "
+                                      "jerk: 0}");
+  const Outcome missed = run("verify " + path("moving.plan.json") + " --limits " + other);
+  EXPECT_EQ(missed.status, 1) << missed.err << missed.out;
+  EXPECT_NE(missed.out.find("end conditions: 35 of 36 met"), std::string::npos) << missed.out;
+  EXPECT_NE(missed.out.find("joint 'q3' velocity at the start is 10, not 12"), std::string::npos) << missed.out;
+  const Outcome json = run("verify " + path("moving.plan.json") + " --limits " + other + " --json");
+  const nlohmann::json report = nlohmann::json::parse(json.out);
+  int checked = 0;
+  for (const auto& end : report["end_conditions"]) {
+    if (end["at"] != "start" || end["quantity"] != "velocity") continue;
+    ++checked;
+    const double required = end["required"].get<double>();
+    EXPECT_EQ(end["holds"].get<bool>(), end["joint"] != "q3") << end;
+    if (end["joint"] == "q5") {
+      EXPECT_EQ(required, -25.0);
+    }
+    EXPECT_NEAR(end["actual"].get<double>(), end["joint"] == "q3" ? 10.0 : required, 1e-6) << end;
+  }
+  EXPECT_EQ(checked, 6);
+}
+
 TEST_F(Verify, JsonCarriesTheSameChecksForScripts) {
   const std::string tight = task_with("tight_json.yaml", "jerk:         [60, 66, 85", "jerk:         [60, 66, 70");
   const Outcome r = run("verify " + path("puma.mqt") + " --plan " + path("puma.plan.json") + " --limits " + tight +
