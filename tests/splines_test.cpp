@@ -36,7 +36,10 @@ TEST(Splines, QuinticRestToRestIsTheMinimumJerkPolynomial) {
 class SplineConditions : public ::testing::TestWithParam<SplineKind> {};
 
 TEST_P(SplineConditions, InterpolatesMeetsBoundaryConditionsAndIsSmoothAtBreakpoints) {
-  const Task task = load_example("puma560.yaml");
+  Task task = load_example("puma560.yaml");
+  // Each joint its own moving start (compare's baselines start where the RBF plan does).
+  task.boundary.start = {std::vector<double>{20.0, -15.0, 10.0, 0.0, -25.0, 5.0},
+                         std::vector<double>{10.0, -8.0, 0.0, 15.0, -5.0, 3.0}, 0.0};
   const Result<SplineTrajectory> spline = interpolate_spline(GetParam(), task, task.intervals);
   ASSERT_TRUE(spline.ok()) << spline.error().message;
   const int degree = static_cast<int>(GetParam());
@@ -47,7 +50,7 @@ TEST_P(SplineConditions, InterpolatesMeetsBoundaryConditionsAndIsSmoothAtBreakpo
       EXPECT_NEAR(spline->derivative(j, 0, spline->knot_times()[static_cast<std::size_t>(i)]), task.waypoints(i, j), 1e-9);
     }
     for (int k = 1; k <= 3; ++k) {
-      EXPECT_NEAR(spline->derivative(j, k, 0.0), 0.0, 1e-8);
+      EXPECT_NEAR(spline->derivative(j, k, 0.0), (*task.boundary.start.of_order(k))[j], 1e-8) << j << " " << k;
       EXPECT_NEAR(spline->derivative(j, k, spline->duration()), 0.0, 1e-8);
     }
     const std::vector<double>& breaks = spline->breakpoints();
