@@ -115,6 +115,20 @@ TEST(TaskExamples, Ur5eIsThePumaTaskWithJoints2To4Inverted) {
   EXPECT_EQ(ur5e->sigma, kPumaSigma);
 }
 
+TEST(TaskExamples, MovingStartIsThePumaTaskFromEachJointsOwnState) {
+  const Result<Task> moving = load_task(example("puma560_moving_start.yaml"));
+  const Result<Task> puma = load_task(example("puma560.yaml"));
+  ASSERT_TRUE(moving.ok()) << moving.error().message;
+  ASSERT_TRUE(puma.ok()) << puma.error().message;
+  EXPECT_EQ(moving->waypoints, puma->waypoints);
+  EXPECT_EQ(moving->limits->jerk, kPumaJerk);
+  EXPECT_EQ(moving->boundary.start.velocity->values(), (std::vector<double>{20, -15, 10, 0, -25, 5}));
+  EXPECT_EQ(moving->boundary.start.acceleration->values(), (std::vector<double>{10, -8, 0, 15, -5, 3}));
+  EXPECT_EQ(moving->boundary.start.jerk, 0.0);
+  expect_all_zero(moving->boundary.end);
+  EXPECT_EQ(moving->objective.mode, Objective::Mode::min_time);
+}
+
 TEST(Task, OptionalKeysTakeTheirDefaults) {
   const Task task = parse_ok(kMinimal, "some/dir/minimal.yaml");
   EXPECT_EQ(task.source, "some/dir/minimal.yaml");
@@ -457,7 +471,7 @@ Task puma_from_file() {
 }
 
 TEST(TaskValidation, EveryExampleFilePasses) {
-  for (const char* name : {"puma560.yaml", "single_link.yaml", "ur5e.yaml"}) {
+  for (const char* name : {"puma560.yaml", "single_link.yaml", "ur5e.yaml", "puma560_moving_start.yaml"}) {
     const Result<Task> task = load_task(std::filesystem::path(MQRBF_SOURCE_DIR) / "examples" / name);
     ASSERT_TRUE(task.ok()) << task.error().message;
     const Result<bool> valid = validate(*task);

@@ -291,27 +291,29 @@ TEST_F(Verify, TighterLimitsMovedWaypointsOrOtherEndConditionsFail) {
   EXPECT_NE(ends.out.find("velocity at the end is"), std::string::npos) << ends.out;
 }
 
-// A plan from a moving start (each joint its own velocity and acceleration at t = 0)
-// meets its task; against a task that asks q3 for another start velocity, verify names
-// that joint, and the JSON report carries each joint's required value.
+// The shipped moving-start example (each joint its own velocity and acceleration at
+// t = 0) plans, meets its task and exports; against a task that asks q3 for another
+// start velocity, verify names that joint, and the JSON report carries each joint's
+// required value.
 TEST_F(Verify, PerJointEndConditionsAreCheckedJointByJoint) {
-  const std::string rest = "start: {velocity: 0, acceleration: 0, jerk: 0}";
-  const std::string moving = task_with("moving.yaml", rest,
-                                       "start: {velocity: [20, -15, 10, 0, -25, 5], acceleration: [10, -8, 0, 15, -5, 3], "
-                                       "jerk: 0}");
-  ASSERT_EQ(run("plan " + moving + " --total-time 10 -o " + path("moving.plan.json")).status, 0);
+  const std::string moving = mqrbf::testing::example_path("puma560_moving_start.yaml");
+  ASSERT_EQ(run("plan " + moving + " -q -o " + path("moving.plan.json")).status, 0);
   const Outcome met = run("verify " + path("moving.plan.json") + " --limits " + moving);
   EXPECT_EQ(met.status, 0) << met.err << met.out;
   EXPECT_NE(met.out.find("end conditions: 36 of 36 met"), std::string::npos) << met.out;
+  const Outcome exported = run("export " + path("moving.plan.json") + " --scalar float -o " + path("moving.mqt"));
+  EXPECT_EQ(exported.status, 0) << exported.err << exported.out;
 
-  const std::string other = task_with("other.yaml", rest,
-                                      "start: {velocity: [20, -15, 12, 0, -25, 5], acceleration: [10, -8, 0, 15, -5, 3], "
-                                      "jerk: 0}");
-  const Outcome missed = run("verify " + path("moving.plan.json") + " --limits " + other);
+  std::string text = slurp(moving);
+  const std::string from = "velocity: [20, -15, 10,";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "velocity: [20, -15, 12,");
+  std::ofstream(path("other.yaml")) << text;
+  const Outcome missed = run("verify " + path("moving.plan.json") + " --limits " + path("other.yaml"));
   EXPECT_EQ(missed.status, 1) << missed.err << missed.out;
   EXPECT_NE(missed.out.find("end conditions: 35 of 36 met"), std::string::npos) << missed.out;
   EXPECT_NE(missed.out.find("joint 'q3' velocity at the start is 10, not 12"), std::string::npos) << missed.out;
-  const Outcome json = run("verify " + path("moving.plan.json") + " --limits " + other + " --json");
+  const Outcome json = run("verify " + path("moving.plan.json") + " --limits " + path("other.yaml") + " --json");
   const nlohmann::json report = nlohmann::json::parse(json.out);
   int checked = 0;
   for (const auto& end : report["end_conditions"]) {
