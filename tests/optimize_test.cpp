@@ -274,6 +274,156 @@ Task task_from(const std::string& text) {
 
 Objective min_time() { return {Objective::Mode::min_time, 1.0, 0.0, 0.0}; }
 
+// ---------------------------------------------------------------- per-joint end conditions
+
+// The PUMA task starting from a robot's moving state: each joint its own velocity,
+// acceleration and jerk at t = 0 (a share of its limits), at rest at T.
+Task puma_moving_start() {
+  Task task = load_example("puma560.yaml");
+  task.boundary.start = {std::vector<double>{20.0, -15.0, 10.0, 0.0, -25.0, 5.0},
+                         std::vector<double>{10.0, -8.0, 0.0, 15.0, -5.0, 3.0},
+                         std::vector<double>{5.0, 0.0, -4.0, 0.0, 2.0, 0.0}};
+  return task;
+}
+
+// q', q'' and q''' of one joint at t from its position alone, by central differences
+// at steps h and h/2 combined by Richardson's rule (O(h⁴): with h = 0.01 s the jerk's
+// truncation and rounding are far below the tolerance): truth independent of the
+// basis' derivative formulas. The interpolant is analytic beyond [0, T], so the
+// differences are central at the ends too.
+std::array<double, 3> differenced(const Trajectory& trajectory, int joint, double t) {
+  const auto q = [&](double x) { return trajectory.derivative(joint, 0, x); };
+  const auto at_step = [&](double h) -> std::array<double, 3> {
+    return {(q(t + h) - q(t - h)) / (2 * h), (q(t + h) - 2 * q(t) + q(t - h)) / (h * h),
+            (q(t + 2 * h) - 2 * q(t + h) + 2 * q(t - h) - q(t - 2 * h)) / (2 * h * h * h)};
+  };
+  const double steps[3] = {1e-3, 2e-3, 1e-2};
+  std::array<double, 3> found{};
+  for (std::size_t k = 0; k < 3; ++k) found[k] = (4 * at_step(steps[k] / 2)[k] - at_step(steps[k])[k]) / 3;
+  return found;
+}
+
+void expect_end_conditions_met(const Task& task, const Trajectory& trajectory) {
+  for (int j = 0; j < trajectory.joint_count(); ++j) {
+    for (const bool at_end : {false, true}) {
+      const EndConditions& end = at_end ? task.boundary.end : task.boundary.start;
+      const std::array<double, 3> found = differenced(trajectory, j, at_end ? trajectory.duration() : 0.0);
+      for (int k = 1; k <= 3; ++k) {
+        if (!end.of_order(k)) continue;
+        // 1e-4 of the joint's limit: far below the verdict's 1 %, far above the error of
+        // the differences.
+        EXPECT_NEAR(found[static_cast<std::size_t>(k - 1)], (*end.of_order(k))[j],
+                    1e-4 * task.limits->of_order(k)[static_cast<std::size_t>(j)])
+            << task.joints[static_cast<std::size_t>(j)] << " " << derivative_name(k) << " at the "
+            << (at_end ? "end" : "start");
+      }
+    }
+  }
+}
+
+TEST(Issue11, APlanStartsFromEachJointsMovingStateAndEndsAtRest) {
+  for (const Form form : {Form::hermite, Form::paper}) {
+    Task task = puma_moving_start();
+    task.interpolation.form = form;
+    const Result<Optimized> fixed = optimize(task, total_time(10.0));
+    ASSERT_TRUE(fixed) << to_string(form) << ": " << fixed.error().message;
+    EXPECT_NEAR(fixed->trajectory.duration(), 10.0, 1e-9);
+    expect_end_conditions_met(task, fixed->trajectory);
+    EXPECT_TRUE(certify(fixed->trajectory, task).safe()) << certify(fixed->trajectory, task).first_failure();
+    expect_within_limits(task, fixed->trajectory);
+  }
+  // Minimum time: the stretching and shortening keep the prescribed (unscaled) values.
+  const Task task = puma_moving_start();
+  const Result<Optimized> fastest = optimize(task, min_time());
+  ASSERT_TRUE(fastest) << fastest.error().message;
+  expect_end_conditions_met(task, fastest->trajectory);
+  EXPECT_TRUE(certify(fastest->trajectory, task).safe()) << certify(fastest->trajectory, task).first_failure();
+}
+
+// `velocity: 5` and `velocity: [5, 5, 5]` are the same task: the same plan, bit for bit.
+TEST(Issue11, AScalarEndConditionIsTheSameAsOneValuePerJoint) {
+  const std::string head =
+      "units: deg\njoints: [a, b, c]\nlimits: {velocity: [100, 80, 90], acceleration: [60, 70, 80], "
+      "jerk: [60, 66, 85]}\nwaypoints: [[-10, 20, 15], [60, 50, 100], [20, 120, -10]]\n";
+  const Task scalar = task_from(head + "boundary: {start: {velocity: 5, acceleration: 0, jerk: 0}, end: {velocity: 0}}\n");
+  const Task list = task_from(head +
+                              "boundary: {start: {velocity: [5, 5, 5], acceleration: [0, 0, 0], jerk: [0, 0, 0]}, "
+                              "end: {velocity: [0, 0, 0]}}\n");
+  for (const Objective& objective : {total_time(8.0), min_time()}) {
+    const Result<Optimized> a = optimize(scalar, objective);
+    const Result<Optimized> b = optimize(list, objective);
+    ASSERT_TRUE(a && b) << (a ? b.error().message : a.error().message);
+    EXPECT_EQ(a->parameters.intervals, b->parameters.intervals);
+    EXPECT_EQ(a->parameters.sigma, b->parameters.sigma);
+    for (std::size_t j = 0; j < 3; ++j) {
+      ASSERT_EQ(a->trajectory.joints[j].basis.size(), b->trajectory.joints[j].basis.size());
+      for (std::size_t c = 0; c < a->trajectory.joints[j].basis.size(); ++c) {
+        EXPECT_EQ(a->trajectory.joints[j].basis[c].weight, b->trajectory.joints[j].basis[c].weight);
+      }
+    }
+  }
+}
+
+// End values are in the task's units, like the limits: the task in radians, every
+// angle-carrying value (per-joint end values too) times π/180, is the same motion.
+TEST(Issue11, PerJointEndValuesAreInTheTasksUnitsLikeTheLimits) {
+  const Task deg = puma_moving_start();
+  Task rad = deg;
+  const double to_rad = std::numbers::pi / 180.0;
+  rad.units = Units::rad;
+  rad.waypoints *= to_rad;
+  for (auto* list : {&rad.limits->velocity, &rad.limits->acceleration, &rad.limits->jerk}) {
+    for (double& x : *list) x *= to_rad;
+  }
+  for (EndConditions* end : {&rad.boundary.start, &rad.boundary.end}) {
+    for (auto* x : {&end->velocity, &end->acceleration, &end->jerk}) {
+      if (*x) **x *= to_rad;
+    }
+  }
+  // The task's own intervals and σ: one linear system, its right-hand side scaled.
+  const Result<Trajectory> a = interpolate(deg);
+  const Result<Trajectory> b = interpolate(rad);
+  ASSERT_TRUE(a && b);
+  for (int j = 0; j < 6; ++j) {
+    for (int s = 0; s <= 100; ++s) {
+      const double t = a->duration() * s / 100;
+      for (int k = 0; k <= 3; ++k) {
+        EXPECT_NEAR(b->derivative(j, k, t), a->derivative(j, k, t) * to_rad, 1e-9) << j << " " << k << " " << t;
+      }
+    }
+  }
+  expect_end_conditions_met(rad, *b);
+  // Planned: the same shape at the same T.
+  const Result<Optimized> planned_deg = optimize(deg, total_time(10.0));
+  const Result<Optimized> planned_rad = optimize(rad, total_time(10.0));
+  ASSERT_TRUE(planned_deg && planned_rad);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_NEAR(planned_rad->parameters.intervals[i], planned_deg->parameters.intervals[i], 1e-5);
+  }
+  expect_end_conditions_met(rad, planned_rad->trajectory);
+}
+
+// A joint whose waypoints are all equal stands still when its own end values are 0,
+// whatever the other joints' are; given a start velocity of its own, it moves.
+TEST(Issue11, TheStillJointRuleReadsEachJointsOwnEndValues) {
+  Task task = task_from(
+      "units: deg\njoints: [a, still]\nwaypoints: [[0, 150], [90, 150], [30, 150]]\n"
+      "limits: {velocity: [100, 60], acceleration: [100, 60], jerk: [100, 60]}\n"
+      "boundary: {start: {velocity: [20, 0], acceleration: [-10, 0], jerk: 0}}\n");
+  const Result<Optimized> result = optimize(task, total_time(6.0));
+  ASSERT_TRUE(result) << result.error().message;
+  for (int s = 0; s <= 600; ++s) {
+    const double time = 6.0 * s / 600;
+    ASSERT_NEAR(result->trajectory.derivative(1, 0, time), 150.0, 1e-9) << time;
+  }
+  expect_end_conditions_met(task, result->trajectory);
+  task.boundary.start.velocity = std::vector<double>{20.0, 5.0};
+  const Result<Optimized> moving = optimize(task, total_time(6.0));
+  ASSERT_TRUE(moving) << moving.error().message;
+  EXPECT_GT(std::abs(moving->trajectory.derivative(1, 0, 1.0) - 150.0), 1e-3);
+  expect_end_conditions_met(task, moving->trajectory);
+}
+
 // Random tasks, each planned at the T of its feasible start (a plan there is known to
 // exist): every one plans, passes the verdict, and holds its limits on a dense grid of
 // the derivative formulas, which agree with central differences of the position.
@@ -472,156 +622,6 @@ TEST(Issue11, PumaAcceptanceNumbersWithTheDefaultStarts) {
   ASSERT_TRUE(smooth) << smooth.error().message;
   EXPECT_LE(analyze(smooth->trajectory).jerk_index, 172.62);
   EXPECT_TRUE(certify(smooth->trajectory, task).safe());
-}
-
-// ---------------------------------------------------------------- per-joint end conditions
-
-// The PUMA task starting from a robot's moving state: each joint its own velocity,
-// acceleration and jerk at t = 0 (a share of its limits), at rest at T.
-Task puma_moving_start() {
-  Task task = load_example("puma560.yaml");
-  task.boundary.start = {std::vector<double>{20.0, -15.0, 10.0, 0.0, -25.0, 5.0},
-                         std::vector<double>{10.0, -8.0, 0.0, 15.0, -5.0, 3.0},
-                         std::vector<double>{5.0, 0.0, -4.0, 0.0, 2.0, 0.0}};
-  return task;
-}
-
-// q', q'' and q''' of one joint at t from its position alone, by central differences
-// at steps h and h/2 combined by Richardson's rule (O(h⁴): with h = 0.01 s the jerk's
-// truncation and rounding are far below the tolerance): truth independent of the
-// basis' derivative formulas. The interpolant is analytic beyond [0, T], so the
-// differences are central at the ends too.
-std::array<double, 3> differenced(const Trajectory& trajectory, int joint, double t) {
-  const auto q = [&](double x) { return trajectory.derivative(joint, 0, x); };
-  const auto at_step = [&](double h) -> std::array<double, 3> {
-    return {(q(t + h) - q(t - h)) / (2 * h), (q(t + h) - 2 * q(t) + q(t - h)) / (h * h),
-            (q(t + 2 * h) - 2 * q(t + h) + 2 * q(t - h) - q(t - 2 * h)) / (2 * h * h * h)};
-  };
-  const double steps[3] = {1e-3, 2e-3, 1e-2};
-  std::array<double, 3> found{};
-  for (std::size_t k = 0; k < 3; ++k) found[k] = (4 * at_step(steps[k] / 2)[k] - at_step(steps[k])[k]) / 3;
-  return found;
-}
-
-void expect_end_conditions_met(const Task& task, const Trajectory& trajectory) {
-  for (int j = 0; j < trajectory.joint_count(); ++j) {
-    for (const bool at_end : {false, true}) {
-      const EndConditions& end = at_end ? task.boundary.end : task.boundary.start;
-      const std::array<double, 3> found = differenced(trajectory, j, at_end ? trajectory.duration() : 0.0);
-      for (int k = 1; k <= 3; ++k) {
-        if (!end.of_order(k)) continue;
-        // 1e-4 of the joint's limit: far below the verdict's 1 %, far above the error of
-        // the differences.
-        EXPECT_NEAR(found[static_cast<std::size_t>(k - 1)], (*end.of_order(k))[j],
-                    1e-4 * task.limits->of_order(k)[static_cast<std::size_t>(j)])
-            << task.joints[static_cast<std::size_t>(j)] << " " << derivative_name(k) << " at the "
-            << (at_end ? "end" : "start");
-      }
-    }
-  }
-}
-
-TEST(Issue11, APlanStartsFromEachJointsMovingStateAndEndsAtRest) {
-  for (const Form form : {Form::hermite, Form::paper}) {
-    Task task = puma_moving_start();
-    task.interpolation.form = form;
-    const Result<Optimized> fixed = optimize(task, total_time(10.0));
-    ASSERT_TRUE(fixed) << to_string(form) << ": " << fixed.error().message;
-    EXPECT_NEAR(fixed->trajectory.duration(), 10.0, 1e-9);
-    expect_end_conditions_met(task, fixed->trajectory);
-    EXPECT_TRUE(certify(fixed->trajectory, task).safe()) << certify(fixed->trajectory, task).first_failure();
-    expect_within_limits(task, fixed->trajectory);
-  }
-  // Minimum time: the stretching and shortening keep the prescribed (unscaled) values.
-  const Task task = puma_moving_start();
-  const Result<Optimized> fastest = optimize(task, min_time());
-  ASSERT_TRUE(fastest) << fastest.error().message;
-  expect_end_conditions_met(task, fastest->trajectory);
-  EXPECT_TRUE(certify(fastest->trajectory, task).safe()) << certify(fastest->trajectory, task).first_failure();
-}
-
-// `velocity: 5` and `velocity: [5, 5, 5]` are the same task: the same plan, bit for bit.
-TEST(Issue11, AScalarEndConditionIsTheSameAsOneValuePerJoint) {
-  const std::string head =
-      "units: deg\njoints: [a, b, c]\nlimits: {velocity: [100, 80, 90], acceleration: [60, 70, 80], "
-      "jerk: [60, 66, 85]}\nwaypoints: [[-10, 20, 15], [60, 50, 100], [20, 120, -10]]\n";
-  const Task scalar = task_from(head + "boundary: {start: {velocity: 5, acceleration: 0, jerk: 0}, end: {velocity: 0}}\n");
-  const Task list = task_from(head +
-                              "boundary: {start: {velocity: [5, 5, 5], acceleration: [0, 0, 0], jerk: [0, 0, 0]}, "
-                              "end: {velocity: [0, 0, 0]}}\n");
-  for (const Objective& objective : {total_time(8.0), min_time()}) {
-    const Result<Optimized> a = optimize(scalar, objective);
-    const Result<Optimized> b = optimize(list, objective);
-    ASSERT_TRUE(a && b) << (a ? b.error().message : a.error().message);
-    EXPECT_EQ(a->parameters.intervals, b->parameters.intervals);
-    EXPECT_EQ(a->parameters.sigma, b->parameters.sigma);
-    for (std::size_t j = 0; j < 3; ++j) {
-      ASSERT_EQ(a->trajectory.joints[j].basis.size(), b->trajectory.joints[j].basis.size());
-      for (std::size_t c = 0; c < a->trajectory.joints[j].basis.size(); ++c) {
-        EXPECT_EQ(a->trajectory.joints[j].basis[c].weight, b->trajectory.joints[j].basis[c].weight);
-      }
-    }
-  }
-}
-
-// End values are in the task's units, like the limits: the task in radians, every
-// angle-carrying value (per-joint end values too) times π/180, is the same motion.
-TEST(Issue11, PerJointEndValuesAreInTheTasksUnitsLikeTheLimits) {
-  const Task deg = puma_moving_start();
-  Task rad = deg;
-  const double to_rad = std::numbers::pi / 180.0;
-  rad.units = Units::rad;
-  rad.waypoints *= to_rad;
-  for (auto* list : {&rad.limits->velocity, &rad.limits->acceleration, &rad.limits->jerk}) {
-    for (double& x : *list) x *= to_rad;
-  }
-  for (EndConditions* end : {&rad.boundary.start, &rad.boundary.end}) {
-    for (auto* x : {&end->velocity, &end->acceleration, &end->jerk}) {
-      if (*x) **x *= to_rad;
-    }
-  }
-  // The task's own intervals and σ: one linear system, its right-hand side scaled.
-  const Result<Trajectory> a = interpolate(deg);
-  const Result<Trajectory> b = interpolate(rad);
-  ASSERT_TRUE(a && b);
-  for (int j = 0; j < 6; ++j) {
-    for (int s = 0; s <= 100; ++s) {
-      const double t = a->duration() * s / 100;
-      for (int k = 0; k <= 3; ++k) {
-        EXPECT_NEAR(b->derivative(j, k, t), a->derivative(j, k, t) * to_rad, 1e-9) << j << " " << k << " " << t;
-      }
-    }
-  }
-  expect_end_conditions_met(rad, *b);
-  // Planned: the same shape at the same T.
-  const Result<Optimized> planned_deg = optimize(deg, total_time(10.0));
-  const Result<Optimized> planned_rad = optimize(rad, total_time(10.0));
-  ASSERT_TRUE(planned_deg && planned_rad);
-  for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_NEAR(planned_rad->parameters.intervals[i], planned_deg->parameters.intervals[i], 1e-5);
-  }
-  expect_end_conditions_met(rad, planned_rad->trajectory);
-}
-
-// A joint whose waypoints are all equal stands still when its own end values are 0,
-// whatever the other joints' are; given a start velocity of its own, it moves.
-TEST(Issue11, TheStillJointRuleReadsEachJointsOwnEndValues) {
-  Task task = task_from(
-      "units: deg\njoints: [a, still]\nwaypoints: [[0, 150], [90, 150], [30, 150]]\n"
-      "limits: {velocity: [100, 60], acceleration: [100, 60], jerk: [100, 60]}\n"
-      "boundary: {start: {velocity: [20, 0], acceleration: [-10, 0], jerk: 0}}\n");
-  const Result<Optimized> result = optimize(task, total_time(6.0));
-  ASSERT_TRUE(result) << result.error().message;
-  for (int s = 0; s <= 600; ++s) {
-    const double time = 6.0 * s / 600;
-    ASSERT_NEAR(result->trajectory.derivative(1, 0, time), 150.0, 1e-9) << time;
-  }
-  expect_end_conditions_met(task, result->trajectory);
-  task.boundary.start.velocity = std::vector<double>{20.0, 5.0};
-  const Result<Optimized> moving = optimize(task, total_time(6.0));
-  ASSERT_TRUE(moving) << moving.error().message;
-  EXPECT_GT(std::abs(moving->trajectory.derivative(1, 0, 1.0) - 150.0), 1e-3);
-  expect_end_conditions_met(task, moving->trajectory);
 }
 
 }  // namespace
