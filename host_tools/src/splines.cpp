@@ -48,6 +48,8 @@ void SplineTrajectory::derivatives(int joint, double t, int first, int count, do
 }
 
 Result<SplineTrajectory> interpolate_spline(SplineKind kind, const Task& task, const std::vector<double>& intervals) {
+  // The end values are read per joint: shapes first, as interpolate(Task) does.
+  if (Result<bool> valid = validate(task); !valid) return valid.error();
   const int degree = static_cast<int>(kind);
   const int m = task.knot_count();
   if (static_cast<int>(intervals.size()) != m - 1) return Error{"spline: wrong number of intervals"};
