@@ -92,7 +92,8 @@ struct SafetyReport {
 };
 
 // Checks the trajectory in double against the expectations. The expectations must
-// match the trajectory in joint count (and waypoints in knot count); the caller
+// match the trajectory in joint count (waypoints in knot count, each end value one for
+// all joints or one per joint, as validate(Task) and parse_plan ensure); the caller
 // checks that and reports a mismatch as bad input. `numeric`, when given, is the
 // evaluator's verification in the target format: its error is added to each peak.
 SafetyReport check_safety(const Profiles& trajectory, const SafetyExpectations& expectations,
