@@ -48,6 +48,8 @@ void SplineTrajectory::derivatives(int joint, double t, int first, int count, do
 }
 
 Result<SplineTrajectory> interpolate_spline(SplineKind kind, const Task& task, const std::vector<double>& intervals) {
+  // The end values are read per joint: shapes first, as interpolate(Task) does.
+  if (Result<bool> valid = validate(task); !valid) return valid.error();
   const int degree = static_cast<int>(kind);
   const int m = task.knot_count();
   if (static_cast<int>(intervals.size()) != m - 1) return Error{"spline: wrong number of intervals"};
@@ -124,7 +126,7 @@ Result<SplineTrajectory> interpolate_spline(SplineKind kind, const Task& task, c
     for (int e = 0; e < 2; ++e) {
       const int piece = e == 0 ? 0 : pieces - 1;
       const double tau = e == 0 ? 0.0 : last_h;
-      for (int k : ends[e].orders) rows.push_back({piece, tau, k, -1, *conditions[e]->of_order(k)});
+      for (int k : ends[e].orders) rows.push_back({piece, tau, k, -1, (*conditions[e]->of_order(k))[joint]});
       for (int k : ends[e].natural) rows.push_back({piece, tau, k, -1, 0.0});
     }
     if (static_cast<int>(rows.size()) != unknowns) {
