@@ -286,20 +286,23 @@ Task puma_moving_start() {
   return task;
 }
 
-// q', q'' and q''' of one joint at t from its position alone, by central differences
-// at steps h and h/2 combined by Richardson's rule (O(h⁴): with h = 0.01 s the jerk's
-// truncation and rounding are far below the tolerance): truth independent of the
-// basis' derivative formulas. The interpolant is analytic beyond [0, T], so the
-// differences are central at the ends too.
+// q' of one joint at t from its position, q'' and q''' from its velocity, by central
+// differences at steps h and h/2 combined by Richardson's rule, twice (O(h^6)): truth
+// independent of the jerk and acceleration formulas. The velocity, not the position,
+// is differenced twice: a plan whose matrix has a condition number near 1e6 has
+// position rounding near 1e-11, which a third difference would amplify by 1/h^3. The
+// interpolant is analytic beyond [0, T], so the differences are central at the ends too.
 std::array<double, 3> differenced(const Trajectory& trajectory, int joint, double t) {
   const auto q = [&](double x) { return trajectory.derivative(joint, 0, x); };
+  const auto v = [&](double x) { return trajectory.derivative(joint, 1, x); };
   const auto at_step = [&](double h) -> std::array<double, 3> {
-    return {(q(t + h) - q(t - h)) / (2 * h), (q(t + h) - 2 * q(t) + q(t - h)) / (h * h),
-            (q(t + 2 * h) - 2 * q(t + h) + 2 * q(t - h) - q(t - 2 * h)) / (2 * h * h * h)};
+    return {(q(t + h) - q(t - h)) / (2 * h), (v(t + h) - v(t - h)) / (2 * h),
+            (v(t + h) - 2 * v(t) + v(t - h)) / (h * h)};
   };
-  const double steps[3] = {1e-3, 2e-3, 1e-2};
+  const double steps[3] = {1e-2, 1e-2, 2e-2};
+  const auto richardson = [&](double h, std::size_t k) { return (4 * at_step(h / 2)[k] - at_step(h)[k]) / 3; };
   std::array<double, 3> found{};
-  for (std::size_t k = 0; k < 3; ++k) found[k] = (4 * at_step(steps[k] / 2)[k] - at_step(steps[k])[k]) / 3;
+  for (std::size_t k = 0; k < 3; ++k) found[k] = (16 * richardson(steps[k] / 2, k) - richardson(steps[k], k)) / 15;
   return found;
 }
 
