@@ -39,14 +39,26 @@ std::optional<Metrics> metrics_of(const Task& task, const Candidate& c, const An
   return analyze(*trajectory, options);
 }
 
+// Every joint at rest (or free) at both ends: stretching by s then scales the k-th
+// derivative by exactly 1/s^k, so T by s and JM (a sum of RMS jerks) by 1/s^3.
+bool stretches_exactly(const Task& task) {
+  for (int j = 0; j < task.joint_count(); ++j) {
+    if (!task.boundary.start.at_rest(j) || !task.boundary.end.at_rest(j)) return false;
+  }
+  return true;
+}
+
 std::optional<Repaired> repair(const Task& task, Candidate c, const AnalysisOptions& options) {
+  const bool exact = stretches_exactly(task);
   for (int round = 0; round < 4; ++round) {
     const std::optional<Metrics> metrics = metrics_of(task, c, options);
     if (!metrics) return std::nullopt;
     const double needed = stretch_to_limits(task, *metrics);
     if (needed <= 1.0) return Repaired{c, metrics->duration, metrics->jerk_index};
     // A hair more than needed, so that rounding never leaves a peak just above.
-    stretch(c, needed * (1.0 + 1e-9));
+    const double factor = needed * (1.0 + 1e-9);
+    stretch(c, factor);
+    if (exact) return Repaired{c, metrics->duration * factor, metrics->jerk_index / (factor * factor * factor)};
   }
   return std::nullopt;  // non-zero boundary values keep breaking the scaling
 }
