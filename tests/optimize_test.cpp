@@ -276,6 +276,23 @@ Objective min_time() { return {Objective::Mode::min_time, 1.0, 0.0, 0.0}; }
 
 // ---------------------------------------------------------------- per-joint end conditions
 
+// The same task in radians: every angle-carrying value (waypoints, limits, end values)
+// times π/180.
+Task in_radians(Task task) {
+  const double to_rad = std::numbers::pi / 180.0;
+  task.units = Units::rad;
+  task.waypoints *= to_rad;
+  for (auto* list : {&task.limits->velocity, &task.limits->acceleration, &task.limits->jerk}) {
+    for (double& x : *list) x *= to_rad;
+  }
+  for (EndConditions* end : {&task.boundary.start, &task.boundary.end}) {
+    for (auto* x : {&end->velocity, &end->acceleration, &end->jerk}) {
+      if (*x) **x *= to_rad;
+    }
+  }
+  return task;
+}
+
 // The PUMA task starting from a robot's moving state: each joint its own velocity,
 // acceleration and jerk at t = 0 (a share of its limits), at rest at T.
 Task puma_moving_start() {
@@ -371,18 +388,7 @@ TEST(Issue11, AScalarEndConditionIsTheSameAsOneValuePerJoint) {
 // angle-carrying value (per-joint end values too) times π/180, is the same motion.
 TEST(Issue11, PerJointEndValuesAreInTheTasksUnitsLikeTheLimits) {
   const Task deg = puma_moving_start();
-  Task rad = deg;
-  const double to_rad = std::numbers::pi / 180.0;
-  rad.units = Units::rad;
-  rad.waypoints *= to_rad;
-  for (auto* list : {&rad.limits->velocity, &rad.limits->acceleration, &rad.limits->jerk}) {
-    for (double& x : *list) x *= to_rad;
-  }
-  for (EndConditions* end : {&rad.boundary.start, &rad.boundary.end}) {
-    for (auto* x : {&end->velocity, &end->acceleration, &end->jerk}) {
-      if (*x) **x *= to_rad;
-    }
-  }
+  const Task rad = in_radians(deg);
   // The task's own intervals and σ: one linear system, its right-hand side scaled.
   const Result<Trajectory> a = interpolate(deg);
   const Result<Trajectory> b = interpolate(rad);
@@ -391,7 +397,7 @@ TEST(Issue11, PerJointEndValuesAreInTheTasksUnitsLikeTheLimits) {
     for (int s = 0; s <= 100; ++s) {
       const double t = a->duration() * s / 100;
       for (int k = 0; k <= 3; ++k) {
-        EXPECT_NEAR(b->derivative(j, k, t), a->derivative(j, k, t) * to_rad, 1e-9) << j << " " << k << " " << t;
+        EXPECT_NEAR(b->derivative(j, k, t), a->derivative(j, k, t) * std::numbers::pi / 180.0, 1e-9) << j << " " << k << " " << t;
       }
     }
   }
@@ -533,13 +539,7 @@ TEST(Issue11, AJointWithNothingToDoStandsStill) {
 // / 1000), is the same problem: the same plan up to the change of unit.
 TEST(Issue11, UnitsAndTimeScaleDoNotChangeThePlan) {
   const Task deg = load_example("puma560.yaml");
-  Task rad = deg;
-  const double to_rad = std::numbers::pi / 180.0;
-  rad.units = Units::rad;
-  rad.waypoints *= to_rad;
-  for (auto* list : {&rad.limits->velocity, &rad.limits->acceleration, &rad.limits->jerk}) {
-    for (double& x : *list) x *= to_rad;
-  }
+  const Task rad = in_radians(deg);
   Task slow = deg;
   for (int k = 1; k <= 3; ++k) {
     auto& list = k == 1 ? slow.limits->velocity : k == 2 ? slow.limits->acceleration : slow.limits->jerk;
