@@ -12,7 +12,7 @@
 //   time         min-time and fixed-T solve time, median and p95
 // A program that prints a table, not a Google Benchmark: it measures answers.
 //
-//   mqrbf_bench_random_tasks [tasks=600] [seed=11]
+//   mqrbf_bench_random_tasks [tasks=600] [seed=11] [first=0]   (tasks first … first+tasks−1)
 
 #include <algorithm>
 #include <chrono>
@@ -85,13 +85,14 @@ std::string ends_kind(const planner::Task& task) {
 int main(int argc, char** argv) {
   const int tasks = argc > 1 ? std::atoi(argv[1]) : 600;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 11;
+  const int first = argc > 3 ? std::atoi(argv[3]) : 0;
   int planned = 0, certified = 0, optimal = 0, ill_conditioned = 0, infeasible = 0, budget_cut = 0;
   int fixed_tried = 0, fixed_planned = 0, fixed_certified = 0;
   int units_tried = 0, units_agree = 0;
   double worst_sampled = 0.0, worst_difference = 0.0;
-  std::vector<double> min_time_seconds, fixed_seconds;
+  std::vector<double> min_time_seconds, fixed_seconds, min_time_evaluations;
   std::vector<std::string> failures;
-  for (int index = 0; index < tasks; ++index) {
+  for (int index = first; index < first + tasks; ++index) {
     const planner::Task task = testing::random_task(seed, index);
     auto started = std::chrono::steady_clock::now();
     const planner::Result<planner::Optimized> fastest = planner::optimize(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0});
@@ -107,6 +108,7 @@ int main(int argc, char** argv) {
       continue;
     }
     ++planned;
+    min_time_evaluations.push_back(fastest->report.evaluations);
     if (fastest->report.status.find("time budget") != std::string::npos) ++budget_cut;
     const double T = fastest->trajectory.duration();
     if (safe(task, fastest->trajectory)) ++certified;
@@ -167,6 +169,8 @@ int main(int argc, char** argv) {
   std::printf("  deg/rad same T (1e-6)   %5.1f %%  of %d\n", share(units_agree, units_tried), units_tried);
   std::printf("  min-time solve          median %.1f ms, p95 %.1f ms\n", 1e3 * quantile(min_time_seconds, 0.5),
               1e3 * quantile(min_time_seconds, 0.95));
+  std::printf("  min-time evaluations    median %.0f, p95 %.0f  (machine-independent)\n",
+              quantile(min_time_evaluations, 0.5), quantile(min_time_evaluations, 0.95));
   std::printf("  fixed-T solve           median %.1f ms, p95 %.1f ms\n", 1e3 * quantile(fixed_seconds, 0.5),
               1e3 * quantile(fixed_seconds, 0.95));
   const char* verbose = std::getenv("MQRBF_BENCH_VERBOSE");

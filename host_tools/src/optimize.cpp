@@ -909,6 +909,160 @@ Attempt<Optimized> solve_rbf(const Task& task, const Objective& objective, const
   return attempt;
 }
 
+// Minimum time as a problem at a fixed T. Stretching a shape by s divides its k-th
+// derivative by s^k (exactly, with null end values), so the shortest stretch of a shape
+// that meets its limits is z = max over joints and k of (peak/limit)^(1/k), and the
+// minimum time is T·min z over the shapes at this T. SLSQP minimises z in epigraph form,
+// (peak/limit)^(1/k) − z ≤ 0: every row then reads in the same unit (a time ratio),
+// and, unlike min Σh under the peak rows, T cannot drift along the stretch direction
+// (on which the objective is linear and every row curved), where SLSQP stalls.
+// Variables: the intervals, σ, and w = z·unit (a time, so that run_slsqp's scaling by
+// the mean interval makes it z again when unit is that mean).
+class ScaleProblem {
+ public:
+  ScaleProblem(const Task& task, const OptimizeOptions& options, double unit)
+      : inner_(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, options),
+        peaks_(options.peaks_per_constraint),
+        peak_rows_(task.joint_count() * 3 * options.peaks_per_constraint),
+        unit_(unit) {}
+
+  int variables() const { return inner_.variables() + 1; }
+  int constraints() const { return inner_.constraints(); }
+  int evaluations() const { return inner_.evaluations(); }
+
+  double objective(const double* x, double* gradient) {
+    if (gradient != nullptr) {
+      std::fill(gradient, gradient + variables(), 0.0);
+      gradient[variables() - 1] = 1.0;
+    }
+    return x[variables() - 1];
+  }
+
+  // The shape's own z (w = 0 in the rows): where the start puts w.
+  double scale_of(const double* x) {
+    std::vector<double> values(static_cast<std::size_t>(constraints()));
+    std::vector<double> point(x, x + variables());
+    point.back() = 0.0;
+    constraint_values(point.data(), values.data(), nullptr);
+    return *std::max_element(values.begin(), values.begin() + peak_rows_);
+  }
+
+  void constraint_values(const double* x, double* result, double* gradient) {
+    const auto inner = static_cast<std::size_t>(inner_.variables());
+    const auto rows = static_cast<std::size_t>(constraints());
+    jacobian_.resize(rows * inner);
+    inner_.constraint_values(x, result, jacobian_.data());
+    const double z = x[inner] / unit_;
+    double shape_scale = 0.0;
+    for (std::size_t r = 0; r < rows; ++r) {
+      double factor = 1.0;  // d row / d inner row
+      if (r < static_cast<std::size_t>(peak_rows_)) {
+        const int k = static_cast<int>(r / static_cast<std::size_t>(peaks_)) % 3 + 1;
+        const double ratio = result[r] + 1.0;
+        if (ratio > 1e-12) {
+          const double scale = std::pow(ratio, 1.0 / k);
+          result[r] = scale - z;
+          factor = scale / (k * ratio);
+        } else {
+          result[r] = -z;
+          factor = 0.0;
+        }
+      }
+      if (r < static_cast<std::size_t>(peak_rows_)) shape_scale = std::max(shape_scale, result[r] + z);
+      if (gradient == nullptr) continue;
+      double* out = gradient + r * (inner + 1);
+      for (std::size_t p = 0; p < inner; ++p) out[p] = factor * jacobian_[r * inner + p];
+      out[inner] = r < static_cast<std::size_t>(peak_rows_) ? -1.0 / unit_ : 0.0;
+    }
+    // Every shape SLSQP tries is a plan once stretched by its own scale, feasible for
+    // SLSQP or not: the best of them is kept (SLSQP's own answer is its best feasible
+    // iterate in (shape, z), often the start when it approaches from outside).
+    const bool within_relative = std::all_of(result + peak_rows_, result + rows, [](double v) { return v <= 1e-9; });
+    if (within_relative && shape_scale > 0.0 && shape_scale < best_scale_) {
+      best_scale_ = shape_scale;
+      best_.assign(x, x + inner);
+    }
+  }
+
+  // The tried shape (intervals, σ) with the smallest scale; empty if none was solvable.
+  const std::vector<double>& best_shape() const { return best_; }
+
+ private:
+  Problem inner_;
+  int peaks_;
+  int peak_rows_;
+  double unit_;
+  std::vector<double> jacobian_;
+  std::vector<double> best_;
+  double best_scale_ = HUGE_VAL;
+};
+
+// The shortest stretch of a shape at its own T (ScaleProblem), then that stretch fitted
+// exactly onto the limits (fit_to_limits; iterated where end values do not scale) and
+// certified.
+Attempt<Optimized> shortest_stretch(const Task& task, const OptimizeOptions& options, const Candidate& initial) {
+  Attempt<Optimized> attempt{Error{}};
+  const double total = std::accumulate(initial.intervals.begin(), initial.intervals.end(), 0.0);
+  const double unit = total / static_cast<double>(initial.intervals.size());
+  ScaleProblem problem(task, options, unit);
+  std::vector<double> x = initial.intervals;
+  x.insert(x.end(), initial.sigma.begin(), initial.sigma.end());
+  x.push_back(0.0);
+  std::vector<double> lower(x.size());
+  std::vector<double> upper(x.size());
+  for (std::size_t p = 0; p + 1 < x.size(); ++p) {
+    const auto& range = p < initial.intervals.size() ? task.bounds.interval : task.bounds.sigma;
+    lower[p] = range.first;
+    upper[p] = range.second;
+  }
+  lower.back() = 0.0;
+  upper.back() = HUGE_VAL;
+  x.back() = problem.scale_of(x.data()) * unit;
+  const Solved solved = run_slsqp(problem, Objective{Objective::Mode::total_time, 0.0, 1.0, total}, options, x,
+                                  lower, upper, initial.intervals.size());
+  attempt.evaluations = problem.evaluations();
+  attempt.iterations = solved.iterations;
+  attempt.converged = solved.converged;
+  if (!problem.best_shape().empty()) x = problem.best_shape();
+  const Result<Candidate> fitted = fit_to_limits(task, Problem::candidate(task, x.data()));
+  if (!fitted) {
+    attempt.result = fitted.error();
+    return attempt;
+  }
+  Result<Trajectory> trajectory = interpolate(problem_for(task, *fitted));
+  if (!trajectory) {
+    attempt.result = trajectory.error();
+    return attempt;
+  }
+  Optimized result;
+  result.parameters = *fitted;
+  result.trajectory = std::move(trajectory).value();
+  const Metrics metrics = analyze(result.trajectory);
+  conclude(attempt, std::move(result), task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, metrics, solved,
+           "slsqp");
+  return attempt;
+}
+
+// The shape SLSQP reaches minimising JM at the candidate's own T, within the limits
+// or not (a seed for shortest_stretch: JM spreads the peaks and lands in other valleys).
+Candidate smoothest_shape(const Task& task, const OptimizeOptions& options, const Candidate& initial, int& evaluations) {
+  const double total = std::accumulate(initial.intervals.begin(), initial.intervals.end(), 0.0);
+  const Objective goal{Objective::Mode::total_time, 0.0, 1.0, total};
+  Problem problem(task, goal, options);
+  std::vector<double> x = initial.intervals;
+  x.insert(x.end(), initial.sigma.begin(), initial.sigma.end());
+  std::vector<double> lower(x.size());
+  std::vector<double> upper(x.size());
+  for (std::size_t p = 0; p < x.size(); ++p) {
+    const auto& range = p < initial.intervals.size() ? task.bounds.interval : task.bounds.sigma;
+    lower[p] = range.first;
+    upper[p] = range.second;
+  }
+  run_slsqp(problem, goal, options, x, lower, upper, initial.intervals.size());
+  evaluations += problem.evaluations();
+  return Problem::candidate(task, x.data());
+}
+
 // A candidate as a certified result without optimisation (a stretched or compressed plan).
 std::optional<Optimized> certified(const Task& task, const Candidate& c) {
   Result<Trajectory> trajectory = interpolate(problem_for(task, c));
@@ -919,61 +1073,37 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
   return result;
 }
 
-// SLSQP is local, and on the minimum-time problem it often stops far above the shortest
-// T (on random tasks up to 40 %): its objective is flat in the shape, and the binding
-// peak changes place. Fixed-T solves do better: minimising JM at a given T spreads the
-// peaks, and with null boundary values compressing the result in time onto its binding
-// limit is exact (derivative k scales as 1/s^k). So, after SLSQP: compress; then try a
-// fixed-T plan at (1 − step)·T from the current shape and, where that valley ends, from
-// the first start's shape, compress what plans, and halve the step on a failure, from
-// 6.4 % until 0.4 % shorter no longer plans. Every step is certified; the shortest wins.
-void shorten(const Task& task, const OptimizeOptions& options, const Candidate& origin,
-             std::chrono::steady_clock::time_point deadline, Optimized& best, int& evaluations) {
-  constexpr double kFirstStep = 0.064;
-  constexpr double kStep = 0.004;  // below the 0.5 % a probe must not beat
-  const auto compress = [&](const Candidate& c) -> std::optional<Optimized> {
-    const Result<Candidate> fitted = fit_to_limits(task, c);
-    return fitted ? certified(task, *fitted) : std::nullopt;
-  };
-  if (std::optional<Optimized> tight = compress(best.parameters);
-      tight && tight->trajectory.duration() < best.trajectory.duration()) {
-    tight->report = best.report;
-    tight->starts = best.starts;
-    best = std::move(*tight);
-  }
+// shortest_stretch is local, and its valleys are not JM's: minimising JM at a fixed T
+// spreads the peaks over the motion, and from where it ends shortest_stretch often finds
+// a shorter stretch than from where it started (on the random tasks, by up to 5 %).
+// So after the starts, rounds of: JM at the current T from the best shape and from the
+// first start's shape, each followed by shortest_stretch; the shortest certified plan
+// wins. Stop when a round gains less than 0.1 %, after 6 rounds, or when the rounds
+// have spent options.polish_evaluations (a count, not a time, so that the answer does
+// not depend on the machine's load).
+void polish(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
+            int& evaluations) {
   OptimizeOptions local = options;
   local.progress = nullptr;
-  double step = kFirstStep;
-  for (int round = 0; round < 24 && step >= kStep; ++round) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      best.report.status += "; shortening stopped by the time budget";
-      return;
-    }
+  for (int round = 0; round < 6; ++round) {
     const double T = best.trajectory.duration();
-    const Objective goal{Objective::Mode::total_time, 0.0, 1.0, T * (1.0 - step)};
-    Candidate c = best.parameters;
-    stretch(c, 1.0 - step);
-    Attempt<Optimized> shorter = solve_rbf(task, goal, local, c);
-    evaluations += shorter.evaluations;
-    if (!shorter.result) {
-      // The current shape's valley may end above this T where another does not: the
-      // first start's shape, fresh, at the same T.
-      c = origin;
-      stretch(c, goal.total_time / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
-      shorter = solve_rbf(task, goal, local, c);
-      evaluations += shorter.evaluations;
-    }
     std::optional<Optimized> next;
-    if (shorter.result) {
-      next = compress(shorter.result->parameters);
-      if (!next || next->trajectory.duration() > shorter.result->trajectory.duration()) {
+    const Candidate* seeds[] = {&best.parameters, &origin};
+    for (const Candidate* from : seeds) {
+      if (evaluations >= options.polish_evaluations) {
+        best.report.status += "; polishing stopped by its evaluation budget";
+        return;
+      }
+      Candidate c = *from;
+      stretch(c, T / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
+      c = smoothest_shape(task, local, c, evaluations);
+      Attempt<Optimized> shorter = shortest_stretch(task, local, c);
+      evaluations += shorter.evaluations;
+      if (shorter.result && (!next || shorter.result->trajectory.duration() < next->trajectory.duration())) {
         next = std::move(shorter.result).value();
       }
     }
-    if (!next || !(next->trajectory.duration() < T * (1.0 - 1e-6))) {
-      step *= 0.5;
-      continue;
-    }
+    if (!next || !(next->trajectory.duration() < T * (1.0 - 1e-3))) return;
     next->report = best.report;
     next->starts = best.starts;
     best = std::move(*next);
@@ -990,8 +1120,11 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
   if (!start) return start.error();
   clamp_to_bounds(task, *start, effective(task, options.relative));
   scale_to_total_time(*start, objective);
-  Result<Optimized> best = best_of_starts<Optimized>(
-      task, objective, options, *start, [&](const Candidate& initial) { return solve_rbf(task, objective, options, initial); });
+  // Minimum time: each start's shape at its own T, shortest stretch (ScaleProblem).
+  const bool min_time = objective.mode == Objective::Mode::min_time;
+  Result<Optimized> best = best_of_starts<Optimized>(task, objective, options, *start, [&](const Candidate& initial) {
+    return min_time ? shortest_stretch(task, options, initial) : solve_rbf(task, objective, options, initial);
+  });
 
   if (!best && objective.mode == Objective::Mode::total_time && !options.start) {
     // No start of SLSQP at this T met the limits. If a shorter plan exists, stretching
@@ -1016,16 +1149,14 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
       }
     }
   }
-  if (best && objective.mode == Objective::Mode::min_time) {
+  if (best && min_time) {
     int evaluations = 0;
     const double before = best->trajectory.duration();
-    shorten(task, options, *start, started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                                  std::chrono::duration<double>(options.time_budget)),
-            *best, evaluations);
+    polish(task, options, *start, *best, evaluations);
     best->report.evaluations += evaluations;
     const double after = best->trajectory.duration();
     if (after < before) {
-      best->report.status += "; then shortened in time by " + format_number(100.0 * (1.0 - after / before)) + " %";
+      best->report.status += "; then polished from JM shapes by " + format_number(100.0 * (1.0 - after / before)) + " %";
     }
   }
   if (best) {

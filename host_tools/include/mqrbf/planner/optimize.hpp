@@ -58,11 +58,11 @@ struct OptimizeOptions {
   // Start k is the same for any starts > k, so more starts never do worse.
   int starts = 1;
   std::uint64_t seed = 1;
-  // Minimum time only: after SLSQP, the plan is shortened by fixed-T solves at a
-  // shorter T (see optimize.cpp, shorten) until 0.4 % shorter no longer plans, for at
-  // most 24 rounds and until this many seconds since the start of optimize(); a run
-  // the budget cuts short says so in its report's status.
-  double time_budget = 10.0;
+  // Minimum time only: after the starts, the plan is polished by rounds of a JM solve
+  // at its T followed by a shortest-stretch solve (optimize.cpp, polish), at most 6
+  // rounds and this many evaluations (a count, so the answer does not depend on the
+  // machine's load); a run the budget cuts short says so in its report's status.
+  int polish_evaluations = 4000;
   // Called after every start, for progress bars.
   std::function<void(int done, int total)> progress;
 };
