@@ -6,7 +6,10 @@
 //   certified    share of the plans the shared verdict passes (must be 100 %), and the
 //                worst peak / limit found by dense sampling (independent of the verdict)
 //   optimal      share of min-time plans that no probe beats by ≥ 0.5 %: a fixed-T
-//                plan at 0.995·T, or the plan compressed in time by 0.5 %
+//                plan at 0.995·T (default start, as the planner's own), the same with
+//                4 starts of another seed (2), a min-time plan with 4 starts of seed 2
+//                (both independent of the planner's single default start), or the plan
+//                compressed in time by 0.5 %; each probe's wins are counted
 //   fixed T      plans at 1.1·T_min, where a plan is known to exist (false infeasible)
 //   units        the same task in degrees and in radians: same T to 1e-6
 //   time         min-time and fixed-T solve time, median and p95
@@ -80,6 +83,10 @@ std::string ends_kind(const planner::Task& task) {
   return "null";
 }
 
+constexpr int kProbes = 4;
+constexpr const char* kProbeNames[kProbes] = {"fixed T at 0.995 T", "fixed T at 0.995 T (4 starts, seed 2)",
+                                              "min-time (4 starts, seed 2)", "compression by 0.5 %"};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -87,6 +94,7 @@ int main(int argc, char** argv) {
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 11;
   const int first = argc > 3 ? std::atoi(argv[3]) : 0;
   int planned = 0, certified = 0, optimal = 0, ill_conditioned = 0, infeasible = 0, budget_cut = 0;
+  int beaten_by[kProbes] = {};
   int fixed_tried = 0, fixed_planned = 0, fixed_certified = 0;
   int units_tried = 0, units_agree = 0;
   double worst_sampled = 0.0, worst_difference = 0.0;
@@ -109,7 +117,7 @@ int main(int argc, char** argv) {
     }
     ++planned;
     min_time_evaluations.push_back(fastest->report.evaluations);
-    if (fastest->report.status.find("time budget") != std::string::npos) ++budget_cut;
+    if (fastest->report.status.find("evaluation budget") != std::string::npos) ++budget_cut;
     const double T = fastest->trajectory.duration();
     if (safe(task, fastest->trajectory)) ++certified;
     else failures.push_back(task.source + ": min-time plan fails the verdict");
@@ -117,19 +125,35 @@ int main(int argc, char** argv) {
     worst_sampled = std::max(worst_sampled, check.worst_ratio);
     worst_difference = std::max(worst_difference, check.worst_difference);
 
-    // Probes: a fixed-T plan 0.5 % shorter, and the plan itself compressed by 0.5 %.
-    const planner::Result<planner::Optimized> shorter =
-        planner::optimize(task, Objective{Objective::Mode::total_time, 0.0, 1.0, 0.995 * T});
-    const bool replanned = shorter && safe(task, shorter->trajectory);
+    // Probes: a fixed-T plan 0.5 % shorter from the default start and from 4 starts of
+    // another seed, a min-time plan from 4 starts of that seed, and the plan itself
+    // compressed by 0.5 %.
+    planner::OptimizeOptions other_seed;
+    other_seed.starts = 4;
+    other_seed.seed = 2;
+    const Objective shorter_T{Objective::Mode::total_time, 0.0, 1.0, 0.995 * T};
+    const planner::Result<planner::Optimized> shorter = planner::optimize(task, shorter_T);
+    const planner::Result<planner::Optimized> shorter_seeded = planner::optimize(task, shorter_T, other_seed);
+    const planner::Result<planner::Optimized> seeded =
+        planner::optimize(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, other_seed);
     planner::Candidate compressed = fastest->parameters;
     planner::stretch(compressed, 0.995);
     const planner::Result<planner::Trajectory> squeezed =
         planner::interpolate(planner::interpolation_problem(task, compressed.intervals, compressed.sigma));
-    const bool squeezable = squeezed && safe(task, *squeezed);
-    if (!replanned && !squeezable) ++optimal;
-    else failures.push_back(task.source + ": beaten by " + (replanned ? "the fixed-T plan at 0.995 T" : "") +
-                            (replanned && squeezable ? " and " : "") + (squeezable ? "compression by 0.5 %" : "") +
-                            " (ends " + ends_kind(task) + ", T = " + std::to_string(T) + ")");
+    const bool by_probe[] = {
+        shorter && safe(task, shorter->trajectory),
+        shorter_seeded && safe(task, shorter_seeded->trajectory),
+        seeded && safe(task, seeded->trajectory) && seeded->trajectory.duration() <= 0.995 * T,
+        squeezed && safe(task, *squeezed)};
+    std::string by;
+    for (int p = 0; p < kProbes; ++p) {
+      if (!by_probe[p]) continue;
+      ++beaten_by[p];
+      by += (by.empty() ? "" : ", ") + std::string(kProbeNames[p]);
+    }
+    if (by.empty()) ++optimal;
+    else failures.push_back(task.source + ": beaten by " + by + " (ends " + ends_kind(task) + ", T = " + std::to_string(T) +
+                            (seeded ? ", seed-2 min-time T = " + std::to_string(seeded->trajectory.duration()) : "") + ")");
 
     // A fixed T above a known feasible one must plan.
     ++fixed_tried;
@@ -162,8 +186,9 @@ int main(int argc, char** argv) {
   std::printf("  certified               %5.1f %%  of planned; dense sampling: worst peak/limit %.9f\n",
               share(certified, planned), worst_sampled);
   std::printf("  derivatives vs central differences: worst %.2e of the limit\n", worst_difference);
-  std::printf("  min-time optimal        %5.1f %%  (no probe >= 0.5 %% shorter; %d cut short by the time budget)\n",
+  std::printf("  min-time optimal        %5.1f %%  (no probe >= 0.5 %% shorter; %d cut short by the evaluation budget)\n",
               share(optimal, planned), budget_cut);
+  for (int p = 0; p < kProbes; ++p) std::printf("    beaten by %-40s %d\n", kProbeNames[p], beaten_by[p]);
   std::printf("  fixed T = 1.1 T_min     %5.1f %%  planned, %5.1f %% certified (false infeasible %d)\n",
               share(fixed_planned, fixed_tried), share(fixed_certified, fixed_planned), fixed_tried - fixed_planned);
   std::printf("  deg/rad same T (1e-6)   %5.1f %%  of %d\n", share(units_agree, units_tried), units_tried);

@@ -462,5 +462,41 @@ TEST(Issue11, PumaAcceptanceNumbersWithTheDefaultStarts) {
   EXPECT_TRUE(certify(smooth->trajectory, task).safe());
 }
 
+// One knot interval and null end values: T fixes the interval, so a joint's shape is its
+// σ/T alone, joints do not interact, and the shortest T is max over joints of the min
+// over σ/T of that joint's time scale (sampled_time_scale at T = 1). A brute-force scan
+// of σ/T over the relative bounds [0.02, 2] by dense sampling (not the optimiser, not
+// the verdict) is the truth the minimum-time plan must meet to 0.5 %, in both forms
+// (the feasible start is 7 % above it; the plan is within 5e-5).
+TEST(Issue11, MinimumTimeMatchesABruteForceScanOfTheShape) {
+  for (const char* form : {"hermite", "paper"}) {
+    const Task task = task_from(std::string("units: deg\njoints: [a, b]\nwaypoints: [[0, 10], [90, -40]]\n"
+                                            "limits: {velocity: [100, 30], acceleration: [150, 20], jerk: [400, 90]}\n"
+                                            "interpolation: {form: ") +
+                                form + "}\n");
+    double shortest = 0.0;
+    for (int j = 0; j < task.joint_count(); ++j) {
+      double best = HUGE_VAL;
+      for (int s = 0; s <= 400; ++s) {
+        const double ratio = 0.02 * std::pow(100.0, s / 400.0);
+        const Result<Trajectory> shape =
+            interpolate(interpolation_problem(task, std::vector<double>{1.0}, std::vector<double>(2, ratio)));
+        if (!shape) continue;
+        Task alone = task;  // this joint's limits only: the other's are met by its own σ
+        for (auto* list : {&alone.limits->velocity, &alone.limits->acceleration, &alone.limits->jerk}) {
+          (*list)[static_cast<std::size_t>(1 - j)] = HUGE_VAL;
+        }
+        best = std::min(best, sampled_time_scale(alone, *shape));
+      }
+      shortest = std::max(shortest, best);
+    }
+    const Result<Optimized> fastest = optimize(task, min_time());
+    ASSERT_TRUE(fastest) << fastest.error().message;
+    EXPECT_LE(fastest->trajectory.duration(), 1.005 * shortest) << form;
+    EXPECT_GE(fastest->trajectory.duration(), 0.995 * shortest) << form;
+    EXPECT_TRUE(certify(fastest->trajectory, task).safe()) << form;
+  }
+}
+
 }  // namespace
 }  // namespace mqrbf::planner
