@@ -1,21 +1,23 @@
 // The randomised planning benchmark (issue 11): seeded random tasks (tests/random_tasks.hpp:
 // 1–7 joints, 2–10 waypoints, random limits and end conditions, every kernel, both forms,
-// a third in radians), each planned in minimum time and at a fixed T above it, and the
-// answers checked:
+// a third in radians), each planned in minimum time (4 starts of seed 1, as `mqrbf plan`)
+// and at a fixed T above it, and the answers checked:
 //   planned      share of tasks --min-time plans (the rest say why: infeasible, …)
 //   certified    share of the plans the shared verdict passes (must be 100 %), and the
 //                worst peak / limit found by dense sampling (independent of the verdict)
 //   optimal      share of min-time plans that no probe beats by ≥ 0.5 %: a fixed-T
-//                plan at 0.995·T (default start, as the planner's own), the same with
-//                4 starts of another seed (2), a min-time plan with 4 starts of seed 2
-//                (both independent of the planner's single default start), or the plan
-//                compressed in time by 0.5 %; each probe's wins are counted
+//                plan at 0.995·T (default start), the same with 4 starts of another
+//                seed (2), a min-time plan with 4 starts of seed 2 (other random starts
+//                than the plan's), or the plan compressed in time by 0.5 %; each
+//                probe's wins are counted
 //   fixed T      plans at 1.1·T_min, where a plan is known to exist (false infeasible)
 //   units        the same task in degrees and in radians: same T to 1e-6
 //   time         min-time and fixed-T solve time, median and p95
 // A program that prints a table, not a Google Benchmark: it measures answers.
 //
 //   mqrbf_bench_random_tasks [tasks=600] [seed=11] [first=0]   (tasks first … first+tasks−1)
+// MQRBF_BENCH_VERBOSE=1 lists the failures and beaten plans; MQRBF_BENCH_QUICK=1 skips
+// the two 4-start probes (the slow part), for quick comparisons.
 
 #include <algorithm>
 #include <chrono>
@@ -93,6 +95,10 @@ int main(int argc, char** argv) {
   const int tasks = argc > 1 ? std::atoi(argv[1]) : 600;
   const std::uint64_t seed = argc > 2 ? std::strtoull(argv[2], nullptr, 10) : 11;
   const int first = argc > 3 ? std::atoi(argv[3]) : 0;
+  // Min-time plans as `mqrbf plan --min-time` makes them: 4 starts of seed 1
+  // (MQRBF_BENCH_STARTS overrides the count).
+  planner::OptimizeOptions planning;
+  planning.starts = std::getenv("MQRBF_BENCH_STARTS") != nullptr ? std::atoi(std::getenv("MQRBF_BENCH_STARTS")) : 4;
   int planned = 0, certified = 0, optimal = 0, ill_conditioned = 0, infeasible = 0, budget_cut = 0;
   int beaten_by[kProbes] = {};
   int fixed_tried = 0, fixed_planned = 0, fixed_certified = 0;
@@ -103,7 +109,8 @@ int main(int argc, char** argv) {
   for (int index = first; index < first + tasks; ++index) {
     const planner::Task task = testing::random_task(seed, index);
     auto started = std::chrono::steady_clock::now();
-    const planner::Result<planner::Optimized> fastest = planner::optimize(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0});
+    const planner::Result<planner::Optimized> fastest =
+        planner::optimize(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, planning);
     min_time_seconds.push_back(seconds_since(started));
     if (!fastest) {
       const std::string& why = fastest.error().message;
@@ -133,9 +140,12 @@ int main(int argc, char** argv) {
     other_seed.seed = 2;
     const Objective shorter_T{Objective::Mode::total_time, 0.0, 1.0, 0.995 * T};
     const planner::Result<planner::Optimized> shorter = planner::optimize(task, shorter_T);
-    const planner::Result<planner::Optimized> shorter_seeded = planner::optimize(task, shorter_T, other_seed);
+    const bool quick = std::getenv("MQRBF_BENCH_QUICK") != nullptr;
+    const planner::Result<planner::Optimized> shorter_seeded =
+        quick ? planner::Result<planner::Optimized>(planner::Error{"skipped"}) : planner::optimize(task, shorter_T, other_seed);
     const planner::Result<planner::Optimized> seeded =
-        planner::optimize(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, other_seed);
+        quick ? planner::Result<planner::Optimized>(planner::Error{"skipped"})
+              : planner::optimize(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, other_seed);
     planner::Candidate compressed = fastest->parameters;
     planner::stretch(compressed, 0.995);
     const planner::Result<planner::Trajectory> squeezed =
@@ -173,14 +183,15 @@ int main(int argc, char** argv) {
       ++units_tried;
       const planner::Task other = task.units == planner::Units::deg ? in_radians(task) : in_degrees(task);
       const planner::Result<planner::Optimized> again =
-          planner::optimize(other, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0});
+          planner::optimize(other, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, planning);
       if (again && std::abs(again->trajectory.duration() - T) <= 1e-6 * T) ++units_agree;
       else failures.push_back(task.source + ": units disagree: T = " + std::to_string(T) + " vs " +
                               (again ? std::to_string(again->trajectory.duration()) : again.error().message));
     }
   }
   const auto share = [](int part, int whole) { return whole > 0 ? 100.0 * part / whole : 0.0; };
-  std::printf("random tasks: %d (seed %llu)\n", tasks, static_cast<unsigned long long>(seed));
+  std::printf("random tasks: %d (seed %llu), min-time with %d starts\n", tasks, static_cast<unsigned long long>(seed),
+              planning.starts);
   std::printf("  planned (min-time)      %5.1f %%  (%d; infeasible %d, ill-conditioned %d)\n", share(planned, tasks),
               planned, infeasible, ill_conditioned);
   std::printf("  certified               %5.1f %%  of planned; dense sampling: worst peak/limit %.9f\n",

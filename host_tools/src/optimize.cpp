@@ -909,6 +909,10 @@ Attempt<Optimized> solve_rbf(const Task& task, const Objective& objective, const
   return attempt;
 }
 
+// Evaluations per minimum-time SLSQP run (shortest_stretch, and the JM seeds of polish):
+// the best shape a run tried is kept, so a longer run mostly zigzags at its end.
+constexpr int kPolishEvaluations = 100;
+
 // Minimum time as a problem at a fixed T. Stretching a shape by s divides its k-th
 // derivative by s^k (exactly, with null end values), so the shortest stretch of a shape
 // that meets its limits is z = max over joints and k of (peak/limit)^(1/k), and the
@@ -1076,20 +1080,26 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // shortest_stretch is local, and its valleys are not JM's: minimising JM at a fixed T
 // spreads the peaks over the motion, and from where it ends shortest_stretch often finds
 // a shorter stretch than from where it started (on the random tasks, by up to 5 %).
-// So after the starts, rounds of: JM at the current T from the best shape and from the
-// first start's shape, each followed by shortest_stretch; the shortest certified plan
-// wins. Stop when a round gains less than 0.1 %, after 6 rounds, or when the rounds
-// have spent options.polish_evaluations (a count, not a time, so that the answer does
-// not depend on the machine's load).
+// So after the starts, rounds of: JM at the current T from the best shape (and, in the
+// first round, from the first start's shape), each followed by shortest_stretch; the
+// shortest certified plan wins. Stop when a round gains less than 0.1 %, after 6
+// rounds, or when the rounds have spent options.polish_evaluations (a count, not a
+// time, so that the answer does not depend on the machine's load). Each solve here is
+// held to kPolishEvaluations: it is a seed or a step, the best shape it tried is kept,
+// and the next round goes on from there (60 random tasks: p95 evaluations 1234 -> 566
+// with the same optimality).
 void polish(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
             int& evaluations) {
   OptimizeOptions local = options;
   local.progress = nullptr;
+  local.max_evaluations = std::min(options.max_evaluations, kPolishEvaluations);
   for (int round = 0; round < 6; ++round) {
     const double T = best.trajectory.duration();
     std::optional<Optimized> next;
     const Candidate* seeds[] = {&best.parameters, &origin};
     for (const Candidate* from : seeds) {
+      // The first start's shape stretched to a later round's T is the same JM valley.
+      if (round > 0 && from == &origin) continue;
       if (evaluations >= options.polish_evaluations) {
         best.report.status += "; polishing stopped by its evaluation budget";
         return;
@@ -1122,8 +1132,10 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
   scale_to_total_time(*start, objective);
   // Minimum time: each start's shape at its own T, shortest stretch (ScaleProblem).
   const bool min_time = objective.mode == Objective::Mode::min_time;
+  OptimizeOptions stretch_options = options;
+  stretch_options.max_evaluations = std::min(options.max_evaluations, kPolishEvaluations);
   Result<Optimized> best = best_of_starts<Optimized>(task, objective, options, *start, [&](const Candidate& initial) {
-    return min_time ? shortest_stretch(task, options, initial) : solve_rbf(task, objective, options, initial);
+    return min_time ? shortest_stretch(task, stretch_options, initial) : solve_rbf(task, objective, options, initial);
   });
 
   if (!best && objective.mode == Objective::Mode::total_time && !options.start) {
