@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
     ++fixed_tried;
     started = std::chrono::steady_clock::now();
     const planner::Result<planner::Optimized> fixed =
-        planner::optimize(task, Objective{Objective::Mode::total_time, 0.0, 1.0, 1.1 * T});
+        planner::optimize(task, Objective{Objective::Mode::total_time, 0.0, 1.0, 1.1 * T}, planning);
     fixed_seconds.push_back(seconds_since(started));
     if (fixed) {
       ++fixed_planned;

@@ -1142,9 +1142,10 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
     // No start of SLSQP at this T met the limits. If a shorter plan exists, stretching
     // it to this T slows every derivative (by 1/s^k with null boundary values), and
     // from there SLSQP minimises JM at this T.
+    // With the caller's starts: a min-time plan from fewer starts than found the T the
+    // caller asks to exceed may well be longer than it (a false "infeasible").
     OptimizeOptions fastest_options = options;
     fastest_options.progress = nullptr;
-    fastest_options.starts = 1;
     const Result<Optimized> fastest =
         optimize(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, fastest_options);
     if (fastest && fastest->trajectory.duration() <= objective.total_time) {
