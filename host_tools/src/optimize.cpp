@@ -1080,14 +1080,16 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // shortest_stretch is local, and its valleys are not JM's: minimising JM at a fixed T
 // spreads the peaks over the motion, and from where it ends shortest_stretch often finds
 // a shorter stretch than from where it started (on the random tasks, by up to 5 %).
-// So after the starts, rounds of: JM at the current T from the best shape (and, in the
-// first round, from the first start's shape), each followed by shortest_stretch; the
-// shortest certified plan wins. Stop when a round gains less than 0.1 %, after 6
+// So after the starts, rounds of: JM at the current T from the first start's shape
+// (first round) or from the best shape (later rounds), followed by shortest_stretch;
+// the shortest certified plan wins. Stop when a round gains less than 0.1 %, after 6
 // rounds, or when the rounds have spent options.polish_evaluations (a count, not a
 // time, so that the answer does not depend on the machine's load). Each solve here is
 // held to kPolishEvaluations: it is a seed or a step, the best shape it tried is kept,
-// and the next round goes on from there (60 random tasks: p95 evaluations 1234 -> 566
-// with the same optimality).
+// and the next round goes on from there. Measured on 60 random tasks (1 start): the
+// first start's JM shape is what gains most often (16 of 65 runs, the best shape's 7),
+// later rounds matter where end values do not scale (random-11-40); median
+// evaluations 256 -> 236 -> 127 -> this, same optimality.
 void polish(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
             int& evaluations) {
   OptimizeOptions local = options;
@@ -1096,10 +1098,8 @@ void polish(const Task& task, const OptimizeOptions& options, const Candidate& o
   for (int round = 0; round < 6; ++round) {
     const double T = best.trajectory.duration();
     std::optional<Optimized> next;
-    const Candidate* seeds[] = {&best.parameters, &origin};
-    for (const Candidate* from : seeds) {
-      // The first start's shape stretched to a later round's T is the same JM valley.
-      if (round > 0 && from == &origin) continue;
+    {
+      const Candidate* from = round == 0 ? &origin : &best.parameters;
       if (evaluations >= options.polish_evaluations) {
         best.report.status += "; polishing stopped by its evaluation budget";
         return;
