@@ -498,5 +498,24 @@ TEST(Issue11, MinimumTimeMatchesABruteForceScanOfTheShape) {
   }
 }
 
+// The min-time polish is bounded by a count of evaluations, not a time: the same task
+// gives the same plan to the last bit, and a budget too small to polish stops it,
+// says so, and still returns a certified plan, the unpolished (longer) one.
+TEST(Issue11, MinimumTimeBudgetIsACountAndTheAnswerIsReproducible) {
+  const Task task = testing::random_task(11, 22);  // polish shortens it, 1.418 -> 1.347 s
+  const Result<Optimized> first = optimize(task, min_time());
+  const Result<Optimized> again = optimize(task, min_time());
+  ASSERT_TRUE(first && again);
+  EXPECT_EQ(first->trajectory.duration(), again->trajectory.duration());
+  EXPECT_EQ(first->parameters.sigma, again->parameters.sigma);
+  OptimizeOptions tight;
+  tight.polish_evaluations = 0;  // no round starts
+  const Result<Optimized> cut = optimize(task, min_time(), tight);
+  ASSERT_TRUE(cut) << cut.error().message;
+  EXPECT_NE(cut->report.status.find("evaluation budget"), std::string::npos) << cut->report.status;
+  EXPECT_TRUE(certify(cut->trajectory, task).safe());
+  EXPECT_GT(cut->trajectory.duration(), 1.02 * first->trajectory.duration());
+}
+
 }  // namespace
 }  // namespace mqrbf::planner
