@@ -1080,8 +1080,8 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // shortest_stretch is local, and its valleys are not JM's: minimising JM at a fixed T
 // spreads the peaks over the motion, and from where it ends shortest_stretch often finds
 // a shorter stretch than from where it started (on the random tasks, by up to 5 %).
-// So after the starts, rounds of: JM at the current T from the first start's shape
-// (first round) or from the best shape (later rounds), followed by shortest_stretch;
+// So after the starts, rounds of: JM at the current T from every start's shape (first
+// round) or from the best shape (later rounds), each followed by shortest_stretch;
 // the shortest certified plan wins. Stop when a round gains less than 0.1 %, after 6
 // rounds, or when the rounds have spent options.polish_evaluations (a count, not a
 // time, so that the answer does not depend on the machine's load). Each solve here is
@@ -1089,7 +1089,9 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // and the next round goes on from there. Measured on 60 random tasks (1 start): the
 // first start's JM shape is what gains most often (16 of 65 runs, the best shape's 7),
 // later rounds matter where end values do not scale (random-11-40); median
-// evaluations 256 -> 236 -> 127 -> this, same optimality.
+// evaluations 256 -> 236 -> 127 -> 138, same optimality. With 4 starts, the other
+// starts' shapes too: 7 of the 10 plans that independent probes (other seeds) beat
+// on 200 random tasks are no longer beaten, for about twice the evaluations.
 void polish(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
             int& evaluations) {
   OptimizeOptions local = options;
@@ -1098,13 +1100,27 @@ void polish(const Task& task, const OptimizeOptions& options, const Candidate& o
   for (int round = 0; round < 6; ++round) {
     const double T = best.trajectory.duration();
     std::optional<Optimized> next;
-    {
-      const Candidate* from = round == 0 ? &origin : &best.parameters;
+    // The first round from every start's shape (drawn again as best_of_starts drew
+    // them: the same seed gives the same starts), later rounds from the best shape.
+    std::vector<Candidate> seeds;
+    if (round == 0) {
+      seeds.push_back(origin);
+      std::mt19937_64 random(options.seed);
+      for (int k = 1; k < options.starts; ++k) {
+        if (std::optional<Candidate> drawn = draw_start(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0},
+                                                         origin, random)) {
+          seeds.push_back(std::move(*drawn));
+        }
+      }
+    } else {
+      seeds.push_back(best.parameters);
+    }
+    for (const Candidate& from : seeds) {
       if (evaluations >= options.polish_evaluations) {
         best.report.status += "; polishing stopped by its evaluation budget";
         return;
       }
-      Candidate c = *from;
+      Candidate c = from;
       stretch(c, T / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
       c = smoothest_shape(task, local, c, evaluations);
       Attempt<Optimized> shorter = shortest_stretch(task, local, c);
