@@ -1039,9 +1039,8 @@ Attempt<Optimized> shortest_stretch(const Task& task, const OptimizeOptions& opt
   Optimized result;
   result.parameters = *fitted;
   result.trajectory = std::move(trajectory).value();
-  const Metrics metrics = analyze(result.trajectory);
-  conclude(attempt, std::move(result), task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0}, metrics, solved,
-           "slsqp");
+  const SafetyReport verdict = certify(result.trajectory, task);
+  conclude(attempt, std::move(result), Objective::min_time(), verdict, solved, "slsqp");
   return attempt;
 }
 
