@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "tool_suite.hpp"
 #include "mqrbf/blob.hpp"
 #include "mqrbf/planner/export.hpp"
 #include "mqrbf/planner/files.hpp"
@@ -32,52 +33,17 @@ using mqrbf::testing::Outcome;
 using mqrbf::testing::run_command;
 using mqrbf::testing::slurp;
 
-class BadInput : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    suite_dir_ = fs::temp_directory_path() / ("mqrbf_bad_input_" + std::to_string(::getpid()));
-    fs::create_directories(suite_dir_);
-    const Outcome r = run_in(suite_dir_, "plan " + example("puma560.yaml") + " --as-given -q -o " + plan().string());
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
-  static void TearDownTestSuite() { fs::remove_all(suite_dir_); }
+class BadInput : public mqrbf::testing::ToolSuite<BadInput> {
+ public:
+  static constexpr const char* kName = "bad_input";
 
-  void SetUp() override {
-    dir_ = suite_dir_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::create_directories(dir_);
-  }
+ protected:
   // Whatever a test did, the tool left no temporary file in the directory it wrote to.
   void TearDown() override {
     for (const fs::directory_entry& entry : fs::directory_iterator(dir_)) {
       const std::string name = entry.path().filename().string();
       EXPECT_FALSE(name.starts_with(".") || name.find(".tmp") != std::string::npos) << "left behind: " << name;
     }
-  }
-
-  static Outcome run_in(const fs::path& dir, const std::string& arguments) {
-    return run_command("cd " + dir.string() + " && " + std::string(MQRBF_TOOL) + " " + arguments, dir);
-  }
-  Outcome run(const std::string& arguments) const { return run_in(dir_, arguments); }
-
-  static std::string example(const std::string& name) { return std::string(MQRBF_SOURCE_DIR) + "/examples/" + name; }
-  static fs::path plan() { return suite_dir_ / "puma.plan.json"; }
-
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  fs::path write_bytes(const std::string& name, const std::vector<std::byte>& bytes) const {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                                 static_cast<std::streamsize>(bytes.size()));
-    return path;
-  }
-  template <typename Edit>
-  fs::path edited_plan(const std::string& name, Edit edit) const {
-    nlohmann::ordered_json json = nlohmann::ordered_json::parse(slurp(plan()));
-    edit(json);
-    return write(name, json.dump(2));
   }
 
   // The bad-input contract: this exit status, one line on stderr that names the file
@@ -90,9 +56,6 @@ class BadInput : public ::testing::Test {
     EXPECT_NE(r.err.find(file), std::string::npos) << r.err;
     EXPECT_NE(r.err.find(what), std::string::npos) << r.err;
   }
-
-  static inline fs::path suite_dir_;
-  fs::path dir_;
 };
 
 std::string task_text(const std::string& limits_velocity, const std::string& joints = "[a]") {

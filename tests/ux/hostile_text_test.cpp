@@ -14,6 +14,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cli_support.hpp"
+#include "tool_suite.hpp"
 
 namespace {
 
@@ -23,43 +24,11 @@ using mqrbf::testing::Outcome;
 using mqrbf::testing::run_command;
 using mqrbf::testing::slurp;
 
-class HostileText : public ::testing::Test {
+class HostileText : public mqrbf::testing::ToolSuite<HostileText> {
+ public:
+  static constexpr const char* kName = "hostile";
+
  protected:
-  static void SetUpTestSuite() {
-    suite_dir_ = fs::temp_directory_path() / ("mqrbf_hostile_" + std::to_string(::getpid()));
-    fs::create_directories(suite_dir_);
-    const Outcome r = run_in(suite_dir_, "plan " + example("puma560.yaml") + " --as-given -o " + plan().string());
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
-  static void TearDownTestSuite() { fs::remove_all(suite_dir_); }
-
-  void SetUp() override {
-    dir_ = suite_dir_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::create_directories(dir_);
-  }
-
-  // The tool run from dir: a relative `touch` would land there too.
-  static Outcome run_in(const fs::path& dir, const std::string& arguments) {
-    return run_command("cd " + dir.string() + " && " + std::string(MQRBF_TOOL) + " " + arguments, dir);
-  }
-  Outcome run(const std::string& arguments) const { return run_in(dir_, arguments); }
-
-  static std::string example(const std::string& name) { return std::string(MQRBF_SOURCE_DIR) + "/examples/" + name; }
-  static fs::path plan() { return suite_dir_ / "puma.plan.json"; }
-
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  // The PUMA plan with a change to its JSON.
-  template <typename Edit>
-  fs::path edited_plan(const std::string& name, Edit edit) const {
-    nlohmann::ordered_json json = nlohmann::ordered_json::parse(slurp(plan()));
-    edit(json);
-    return write(name, json.dump(2));
-  }
-
   fs::path witness() const { return dir_ / "INJECTED"; }
 
   // Names that end gnuplot's string (or line) in every way there is, each followed by a
@@ -83,8 +52,6 @@ class HostileText : public ::testing::Test {
     };
   }
 
-  static inline fs::path suite_dir_;
-  fs::path dir_;
 };
 
 // The reproducer of issue 15: the name "x\nsystem 'touch INJECTED'\n#" as the plan's name.

@@ -19,6 +19,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "cli_support.hpp"
+#include "tool_suite.hpp"
 #include "mqrbf/planner/export.hpp"
 #include "mqrbf/planner/plan_file.hpp"
 
@@ -54,41 +55,14 @@ std::uint32_t big_endian_u32(const std::string& bytes, std::size_t at) {
   return v;
 }
 
-class Ux : public ::testing::Test {
+class Ux : public mqrbf::testing::ToolSuite<Ux> {
+ public:
+  static constexpr const char* kName = "ux";
+
  protected:
-  static void SetUpTestSuite() {
-    suite_dir_ = fs::temp_directory_path() / ("mqrbf_ux_" + std::to_string(::getpid()));
-    fs::create_directories(suite_dir_);
-    // The task's own intervals: fast, and the plan carries the task's limits.
-    const Outcome r = execute(std::string(MQRBF_TOOL) + " plan " + example("puma560.yaml") + " --as-given -o " +
-                              plan().string());
-    ASSERT_EQ(r.status, 0) << r.err;
-  }
-  static void TearDownTestSuite() { fs::remove_all(suite_dir_); }
-
-  void SetUp() override {
-    dir_ = suite_dir_ / ::testing::UnitTest::GetInstance()->current_test_info()->name();
-    fs::create_directories(dir_);
-  }
-
+  // These tests give paths in full and run the tool from the suite's directory.
   static Outcome execute(const std::string& command_line) { return run_command(command_line, suite_dir_); }
   static Outcome run(const std::string& arguments) { return execute(std::string(MQRBF_TOOL) + " " + arguments); }
-
-  static std::string example(const std::string& name) { return std::string(MQRBF_SOURCE_DIR) + "/examples/" + name; }
-  static fs::path plan() { return suite_dir_ / "puma.plan.json"; }
-
-  fs::path write(const std::string& name, const std::string& text) const {
-    const fs::path path = dir_ / name;
-    std::ofstream(path, std::ios::binary) << text;
-    return path;
-  }
-  // The PUMA plan with a change to its JSON.
-  template <typename Edit>
-  fs::path edited_plan(const std::string& name, Edit edit) const {
-    nlohmann::ordered_json json = nlohmann::ordered_json::parse(slurp(plan()));
-    edit(json);
-    return write(name, json.dump(2));
-  }
 
   static void expect_bad_input(const Outcome& r, const std::string& mention) {
     EXPECT_EQ(r.status, 2) << r.err;
@@ -116,8 +90,6 @@ class Ux : public ::testing::Test {
     EXPECT_GT(png.size(), 10'000u) << "too small to hold four panels of curves";
   }
 
-  static inline fs::path suite_dir_;
-  fs::path dir_;
 };
 
 // --- sample -------------------------------------------------------------------------
