@@ -262,7 +262,7 @@ bool stands_still(const Eigen::MatrixXd& waypoints, std::size_t joint, const Bou
   for (Eigen::Index i = 1; i < waypoints.rows(); ++i) {
     if (waypoints(i, j) != waypoints(0, j)) return false;
   }
-  return boundary.start.at_rest(static_cast<int>(joint)) && boundary.end.at_rest(static_cast<int>(joint));
+  return boundary.at_rest(static_cast<int>(joint));
 }
 
 JointTrajectory still_joint(const std::string& name, KernelType kernel, double value, double duration,

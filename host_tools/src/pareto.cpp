@@ -39,11 +39,11 @@ std::optional<Metrics> metrics_of(const Task& task, const Candidate& c, const An
   return analyze(*trajectory, options);
 }
 
-// Every joint at rest (or free) at both ends: stretching by s then scales the k-th
-// derivative by exactly 1/s^k, so T by s and JM (a sum of RMS jerks) by 1/s^3.
+// Every joint at rest (or free) at both ends: stretching by s then scales T by s and
+// JM (a sum of RMS jerks) by 1/s^3 exactly.
 bool stretches_exactly(const Task& task) {
   for (int j = 0; j < task.joint_count(); ++j) {
-    if (!task.boundary.start.at_rest(j) || !task.boundary.end.at_rest(j)) return false;
+    if (!task.boundary.at_rest(j)) return false;
   }
   return true;
 }
@@ -78,7 +78,6 @@ class TimeJerkProblem {
   std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const { return {lower_, upper_}; }
   pagmo::vector_double::size_type get_nobj() const { return 2; }
   std::string get_name() const { return "mqrbf time-jerk"; }
-
 
  private:
   const Task* task_ = nullptr;

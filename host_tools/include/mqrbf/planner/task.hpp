@@ -78,6 +78,10 @@ struct Boundary {
   // The paper's default: null velocity, acceleration and jerk at both ends.
   EndConditions start{0.0, 0.0, 0.0};
   EndConditions end{0.0, 0.0, 0.0};
+
+  // The joint is at rest (or free) at both ends: stretching a plan in time by s then
+  // scales its k-th derivative by exactly 1/s^k.
+  bool at_rest(int joint) const { return start.at_rest(joint) && end.at_rest(joint); }
 };
 
 struct Limits {
