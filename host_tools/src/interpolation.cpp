@@ -316,7 +316,6 @@ template <KernelType K>
 double parameter_gradient_of(const JointTrajectory& jt, const JointSensitivity& sensitivity, int order, double t,
                              double* out) {
   const KernelShape<double> shape = make_kernel_shape(K, jt.sigma);
-  const KernelShape<double> companion = make_kernel_shape(sigma_companion(K), jt.sigma);
   const auto parameters = sensitivity.weight.cols();
   const auto intervals = parameters - 1;
   for (Eigen::Index p = 0; p < parameters; ++p) out[p] = 0.0;
@@ -327,8 +326,8 @@ double parameter_gradient_of(const JointTrajectory& jt, const JointSensitivity& 
     const double r = t - term.center;
     double d[kMaxKernelDerivative + 1];
     double by_sigma[kMaxKernelDerivative + 1];
-    kernel_derivatives_of<K>(shape, r, k + 2, d);
-    sigma_derivatives_of<K>(companion, jt.sigma, r, k + 1, by_sigma);
+    kernel_derivatives_of<K>(shape, r, k + 3, d);
+    sigma_derivatives_from<K>(shape, jt.sigma, r, d, k + 1, by_sigma);
     value += term.weight * d[k];
     const auto row = static_cast<Eigen::Index>(c);
     for (Eigen::Index l = 0; l < intervals; ++l) {

@@ -1,6 +1,6 @@
 #pragma once
 // ∂/∂σ of a kernel's r-derivatives, for the optimiser's analytic gradients. Each
-// kernel's σ-derivative is itself a kernel expression, so it reuses kernel_derivatives:
+// kernel's σ-derivative is itself a kernel expression, computed from the kernel's own terms:
 //   MQ:  ∂σ √u      = σ·u^{−1/2}        = σ·IMQ
 //   IMQ: ∂σ u^{−1/2} = −σ·u^{−3/2}       = −MQ''/σ       (MQ'' = σ²·u^{−3/2})
 //   IQ:  ∂σ u^{−1}   = −2σ·u^{−2}        = −2σ·IQ²      (Leibniz for its r-derivatives)
@@ -10,29 +10,32 @@
 
 namespace mqrbf::planner {
 
-// The kernel whose r-derivatives give K's σ-derivatives (see above).
-constexpr KernelType sigma_companion(KernelType type) {
-  switch (type) {
-    case KernelType::multiquadric: return KernelType::inverse_multiquadric;
-    case KernelType::inverse_multiquadric: return KernelType::multiquadric;
-    default: return type;
-  }
-}
-
-// out[k] = ∂/∂σ φ^(k)(r), k = 0 … count−1, count ≤ kMaxKernelDerivative − 1, for the
-// kernel K known at compile time; companion = make_kernel_shape(sigma_companion(K), σ).
+// out[k] = ∂/∂σ φ^(k)(r), k = 0 … count−1, for the kernel K known at compile time, from
+// d[0 … count+1] = φ^(0 … count+1)(r) of the same kernel and σ, which the caller has
+// computed anyway: the σ-derivatives then cost no square root or exp of their own (the
+// companion of MQ and IMQ shares u = r² + σ², and so its 1/√u). count + 1 ≤ kMaxKernelDerivative.
 template <KernelType K>
-MQRBF_ALWAYS_INLINE void sigma_derivatives_of(const KernelShape<double>& companion, double sigma, double r, int count,
-                                              double* out) {
-  double d[kMaxKernelDerivative + 1];
+MQRBF_ALWAYS_INLINE void sigma_derivatives_from(const KernelShape<double>& shape, double sigma, double r,
+                                                const double* d, int count, double* out) {
   if constexpr (K == KernelType::multiquadric) {
-    kernel_derivatives_of<KernelType::inverse_multiquadric>(companion, r, count, d);
-    for (int k = 0; k < count; ++k) out[k] = sigma * d[k];
+    // IMQ's r-derivatives from g = 1/√u = 1/φ, by IMQ's own recurrence (kernel.hpp).
+    const double g = 1.0 / d[0];
+    const double inv_u = g * g;
+    double imq[kMaxKernelDerivative + 1];
+    imq[0] = g;
+    if (count > 1) imq[1] = -r * g * inv_u;
+    detail::power_recurrence(-1, r, inv_u, 0, count, imq);
+    for (int k = 0; k < count; ++k) out[k] = sigma * imq[k];
   } else if constexpr (K == KernelType::inverse_multiquadric) {
-    kernel_derivatives_of<KernelType::multiquadric>(companion, r, count + 2, d);
-    for (int k = 0; k < count; ++k) out[k] = -d[k + 2] / sigma;
+    // MQ^(k+2), from MQ'' = σ²·u^{−3/2} = σ²·g·inv_u with g = φ.
+    const double g = d[0];
+    const double inv_u = g * g;
+    double mq[kMaxKernelDerivative + 3];
+    mq[2] = shape.sigma_sq * g * inv_u;
+    if (count > 1) mq[3] = -3.0 * r * mq[2] * inv_u;
+    detail::power_recurrence(-3, r, inv_u, 2, count + 2, mq);
+    for (int k = 0; k < count; ++k) out[k] = -mq[k + 2] / sigma;
   } else if constexpr (K == KernelType::inverse_quadric) {
-    kernel_derivatives_of<KernelType::inverse_quadric>(companion, r, count, d);
     double binomial[kMaxKernelDerivative + 1];
     for (int k = 0; k < count; ++k) {
       // Row k of Pascal's triangle, built in place.
@@ -44,21 +47,23 @@ MQRBF_ALWAYS_INLINE void sigma_derivatives_of(const KernelShape<double>& compani
     }
   } else {
     static_assert(K == KernelType::gaussian);
-    kernel_derivatives_of<KernelType::gaussian>(companion, r, count + 2, d);
     for (int k = 0; k < count; ++k) out[k] = sigma * d[k + 2] + d[k] / sigma;
   }
 }
 
-// The same for the kernel named at run time.
+// The same for the kernel named at run time, computing the r-derivatives it needs.
 inline void kernel_sigma_derivatives(KernelType type, double r, double sigma, int count, double* out) {
-  const KernelShape<double> companion = make_kernel_shape(sigma_companion(type), sigma);
+  const KernelShape<double> shape = make_kernel_shape(type, sigma);
+  double d[kMaxKernelDerivative + 1];
+  const auto with = [&]<KernelType K>() {
+    kernel_derivatives_of<K>(shape, r, count + 2, d);
+    sigma_derivatives_from<K>(shape, sigma, r, d, count, out);
+  };
   switch (type) {
-    case KernelType::multiquadric: return sigma_derivatives_of<KernelType::multiquadric>(companion, sigma, r, count, out);
-    case KernelType::gaussian: return sigma_derivatives_of<KernelType::gaussian>(companion, sigma, r, count, out);
-    case KernelType::inverse_multiquadric:
-      return sigma_derivatives_of<KernelType::inverse_multiquadric>(companion, sigma, r, count, out);
-    case KernelType::inverse_quadric:
-      return sigma_derivatives_of<KernelType::inverse_quadric>(companion, sigma, r, count, out);
+    case KernelType::multiquadric: return with.template operator()<KernelType::multiquadric>();
+    case KernelType::gaussian: return with.template operator()<KernelType::gaussian>();
+    case KernelType::inverse_multiquadric: return with.template operator()<KernelType::inverse_multiquadric>();
+    case KernelType::inverse_quadric: return with.template operator()<KernelType::inverse_quadric>();
   }
 }
 
