@@ -34,20 +34,48 @@ std::vector<double> analysis_grid(const Profiles& trajectory, int joint, const A
   return grid;
 }
 
+// Where the cubic Hermite interpolant of f on [a, b] (values fa, fb of opposite signs,
+// slopes da, db) is zero: the scan's own values locate a root to O(h⁴), so that Newton
+// on the trajectory starts next to it. Safeguarded Newton on the cubic, in θ ∈ [0, 1].
+double cubic_root_guess(double a, double b, double fa, double fb, double da, double db) {
+  const double h = b - a;
+  const double ma = h * da;
+  const double mb = h * db;
+  double lo = 0.0;
+  double hi = 1.0;
+  double theta = fa / (fa - fb);  // the chord's root
+  for (int iteration = 0; iteration < 12; ++iteration) {
+    const double t2 = theta * theta;
+    const double t3 = t2 * theta;
+    const double p = fa * (2 * t3 - 3 * t2 + 1) + ma * (t3 - 2 * t2 + theta) + fb * (3 * t2 - 2 * t3) + mb * (t3 - t2);
+    const double slope = (fa - fb) * (6 * t2 - 6 * theta) + ma * (3 * t2 - 4 * theta + 1) + mb * (3 * t2 - 2 * theta);
+    if ((p > 0.0) == (fa > 0.0)) {
+      lo = theta;
+    } else {
+      hi = theta;
+    }
+    const double next = slope != 0.0 ? theta - p / slope : 0.5 * (lo + hi);
+    const double bounded = next > lo && next < hi ? next : 0.5 * (lo + hi);
+    if (std::abs(bounded - theta) <= 1e-12) break;
+    theta = bounded;
+  }
+  return a + h * theta;
+}
+
 // The extremum of q^(order−1) where q^(order) changes sign in [a, b]: Newton on
-// q^(order+1), falling back to bisection whenever a step leaves the bracket. Newton
-// approaches the root from one side, so the bracket need not shrink to the tolerance:
-// a step below it ends the search, and so does a value within rounding of 0 (at an end
-// prescribed as 0, a robot at rest, rounding gives q^(order) a random sign, and the
-// "root" there is noise). The extremum is the last point evaluated, with its value.
-Extremum refine_extremum(const Profiles& trajectory, int joint, int order, double a, double b, double fa,
-                         double rounding) {
-  double x = 0.5 * (a + b);
+// q^(order+1) from x, falling back to bisection whenever a step leaves the bracket.
+// Newton approaches the root from one side, so the bracket need not shrink to the
+// tolerance: a step below it, or a correction to the value below peak_tolerance of it
+// (AnalysisOptions), ends the search at the root of the local quadratic (its value off by
+// O(step³)); and a value within rounding of 0 ends it where it is (at an end
+// prescribed as 0, a robot at rest, rounding gives q^(order) a random sign, and the "root"
+// there is noise).
+Extremum refine_extremum(const Profiles& trajectory, int joint, int order, double a, double b, double fa, double x,
+                         double rounding, double peak_tolerance) {
   const double tolerance = 1e-13 * std::max(1.0, trajectory.duration());
-  double f[3];  // q^(order−1), q^(order), q^(order+1) at evaluated
-  double evaluated = x;
+  double f[3];  // q^(order−1), q^(order), q^(order+1) at x
+  if (!(x > a && x < b)) x = 0.5 * (a + b);
   for (int iteration = 0; iteration < 100; ++iteration) {
-    evaluated = x;
     trajectory.derivatives(joint, x, order - 1, 3, f);
     if (std::abs(f[1]) <= rounding || b - a <= tolerance) break;
     if ((f[1] > 0.0) == (fa > 0.0)) {
@@ -59,7 +87,11 @@ Extremum refine_extremum(const Profiles& trajectory, int joint, int order, doubl
     if (f[2] != 0.0) {
       const double step = f[1] / f[2];
       const double newton = x - step;
-      if (std::abs(step) <= tolerance && newton >= a && newton <= b) break;
+      const double correction = 0.5 * f[1] * step;
+      if ((std::abs(step) <= tolerance || std::abs(correction) <= peak_tolerance * std::abs(f[0])) && newton >= a &&
+          newton <= b) {
+        return {newton, f[0] - correction};
+      }
       if (newton > a && newton < b) {
         x = newton;
         continue;
@@ -67,13 +99,14 @@ Extremum refine_extremum(const Profiles& trajectory, int joint, int order, doubl
     }
     x = 0.5 * (a + b);
   }
-  return {evaluated, f[0]};
+  return {x, f[0]};
 }
 
-// Each sign change of q^(order) on the grid, appended to extrema (of q^(order−1)) in
-// increasing time.
+// Each sign change of q^(order) on the grid (values; slopes holds q^(order+1) there),
+// appended to extrema (of q^(order−1)) in increasing time.
 void append_sign_changes(const Profiles& trajectory, int joint, int order, const std::vector<double>& grid,
-                         const std::vector<double>& values, std::vector<Extremum>& extrema) {
+                         const std::vector<double>& values, const std::vector<double>& slopes, double peak_tolerance,
+                         std::vector<Extremum>& extrema) {
   double largest = 0.0;
   for (const double v : values) largest = std::max(largest, std::abs(v));
   const double rounding = 1e-13 * largest;
@@ -83,25 +116,27 @@ void append_sign_changes(const Profiles& trajectory, int joint, int order, const
     if (fa == 0.0) {
       if (i > 0) extrema.push_back({grid[i], trajectory.derivative(joint, order - 1, grid[i])});
     } else if ((fa > 0.0) != (fb > 0.0) && fb != 0.0) {
-      extrema.push_back(refine_extremum(trajectory, joint, order, grid[i], grid[i + 1], fa, rounding));
+      const double guess = cubic_root_guess(grid[i], grid[i + 1], fa, fb, slopes[i], slopes[i + 1]);
+      extrema.push_back(refine_extremum(trajectory, joint, order, grid[i], grid[i + 1], fa, guess, rounding,
+                                        peak_tolerance));
     }
   }
 }
 
 // Extrema of the orders from lowest to kHighestAnalysedOrder; lower orders are left empty.
-JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid, int lowest) {
-  // q^(lowest+1) … q^(4) on the grid, one evaluation per grid point.
-  constexpr int kOrders = kHighestAnalysedOrder + 1;
+JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid, int lowest,
+                            double peak_tolerance) {
+  // q^(lowest+1) … q^(5) on the grid, one evaluation per grid point: q^(k+1) brackets
+  // the extrema of q^(k), and q^(k+2) starts their refinement next to them.
+  constexpr int kOrders = kHighestAnalysedOrder + 2;
   const int count = kOrders - lowest;
+  std::vector<double> scan(grid.size() * static_cast<std::size_t>(count));
+  trajectory.derivatives_at(joint, grid, lowest + 1, count, scan.data());
   std::vector<double> values[kOrders];
   for (int k = lowest; k < kOrders; ++k) {
     values[k].resize(grid.size());
-  }
-  for (std::size_t i = 0; i < grid.size(); ++i) {
-    double d[kOrders];
-    trajectory.derivatives(joint, grid[i], lowest + 1, count, d);
-    for (int k = lowest; k < kOrders; ++k) {
-      values[k][i] = d[k - lowest];
+    for (std::size_t i = 0; i < grid.size(); ++i) {
+      values[k][i] = scan[i * static_cast<std::size_t>(count) + static_cast<std::size_t>(k - lowest)];
     }
   }
   JointExtrema result;
@@ -109,7 +144,7 @@ JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::ve
   for (int k = lowest; k <= kHighestAnalysedOrder; ++k) {
     std::vector<Extremum>& list = result.of_order[k];
     list.push_back({0.0, trajectory.derivative(joint, k, 0.0)});
-    append_sign_changes(trajectory, joint, k + 1, grid, values[k], list);
+    append_sign_changes(trajectory, joint, k + 1, grid, values[k], values[k + 1], peak_tolerance, list);
     list.push_back({end, trajectory.derivative(joint, k, end)});
     if (k > trajectory.continuity()) {
       // A jump is an extremum the next derivative cannot reveal: take both sides.
@@ -191,7 +226,7 @@ const QuadratureRule& gauss_legendre_rule(int n) {
 
 JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options) {
   return locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options),
-                        std::clamp(options.lowest_order, 0, kHighestAnalysedOrder));
+                        std::clamp(options.lowest_order, 0, kHighestAnalysedOrder), options.peak_tolerance);
 }
 
 Result<bool> check_finite(const Metrics& metrics) {

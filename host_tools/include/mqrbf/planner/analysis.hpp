@@ -59,6 +59,11 @@ struct AnalysisOptions {
   // Extrema of lower orders are not searched (a search that constrains v, a and j only);
   // their lists stay empty, and their peaks and means read 0.
   int lowest_order = 0;
+  // Refinement of an extremum ends where its Newton correction to the value, ½·q^(k+1)·step,
+  // is below this share of the value (the residual error is smaller by about step/σ),
+  // and in any case at a step below 1e-13·max(1 s, T). A search needs its peaks to ~1e-10
+  // of themselves, not their times to 1e-13 s, and saves most of its Newton steps.
+  double peak_tolerance = 0.0;
 };
 
 inline constexpr int kHighestAnalysedOrder = 3;  // jerk
