@@ -290,6 +290,23 @@ void Trajectory::derivatives(int joint, double t, int first, int count, double* 
   evaluate_basis<double>(jt.shape(kernel), jt.basis, t, first, count, out);
 }
 
+void Trajectory::derivatives_at(int joint, std::span<const double> times, int first, int count, double* out) const {
+  constexpr int kLanes = 4;
+  using Lane = Lanes<double, kLanes>;
+  const JointTrajectory& jt = joints[static_cast<std::size_t>(joint)];
+  const KernelShape<double> shape = jt.shape(kernel);
+  const auto stride = static_cast<std::size_t>(count);
+  for (std::size_t i = 0; i < times.size(); i += kLanes) {
+    Lane t = Lane::broadcast(times[i]);  // a last group short of four repeats its first time
+    for (std::size_t lane = 1; lane < kLanes && i + lane < times.size(); ++lane) t.v[lane] = times[i + lane];
+    Lane values[Profiles::kMaxOrder + 1];
+    evaluate_basis(shape, std::span<const BasisTerm<double>>(jt.basis), t, first, count, values);
+    for (std::size_t lane = 0; lane < kLanes && i + lane < times.size(); ++lane) {
+      for (std::size_t k = 0; k < stride; ++k) out[(i + lane) * stride + k] = values[k].v[lane];
+    }
+  }
+}
+
 State Trajectory::at_time(double t) const {
   const auto n = static_cast<Eigen::Index>(joints.size());
   State state{Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n),

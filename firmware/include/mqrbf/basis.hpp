@@ -13,6 +13,7 @@
 #include <span>
 
 #include "mqrbf/kernel.hpp"
+#include "mqrbf/lanes.hpp"
 
 namespace mqrbf {
 
@@ -51,6 +52,17 @@ constexpr void evaluate_basis_of(const KernelShape<Scalar>& shape, std::span<con
   }
 }
 
+template <KernelType K, typename Scalar, int N>
+constexpr void evaluate_basis_at_lanes_of(const KernelShape<Lanes<Scalar, N>>& shape,
+                                          std::span<const BasisTerm<Scalar>> terms, const Lanes<Scalar, N>& t,
+                                          int first, int count, Lanes<Scalar, N>* out) {
+  using Lane = Lanes<Scalar, N>;
+  for (const BasisTerm<Scalar>& term : terms) {
+    accumulate_term<K>(shape, t - Lane::broadcast(term.center), Lane::broadcast(term.weight), term.order + first,
+                       count, out);
+  }
+}
+
 }  // namespace detail
 
 // out[i] = q^(first + i)(t) for i = 0 … count−1.
@@ -74,6 +86,34 @@ constexpr void evaluate_basis(const KernelShape<Scalar>& shape, std::span<const 
       return;
     case KernelType::inverse_quadric:
       detail::evaluate_basis_of<KernelType::inverse_quadric>(shape, terms, t, first, count, out);
+      return;
+  }
+}
+
+// The same at N times at once, one per lane: out[i] holds q^(first + i) at each. The
+// planner scans its analysis grid this way, N grid points per pass over the terms (SIMD
+// where the target has it), with the same accumulate_term.
+template <typename Scalar, int N>
+constexpr void evaluate_basis(const KernelShape<Scalar>& shape, std::span<const BasisTerm<Scalar>> terms,
+                              const Lanes<Scalar, N>& t, int first, int count, Lanes<Scalar, N>* out) {
+  using Lane = Lanes<Scalar, N>;
+  const KernelShape<Lane> lanes{shape.type, Lane::broadcast(shape.sigma_sq), Lane::broadcast(shape.inv_sigma_sq),
+                                Lane::broadcast(shape.half_inv_sigma_sq)};
+  for (int i = 0; i < count; ++i) {
+    out[i] = Lane(0);
+  }
+  switch (shape.type) {
+    case KernelType::multiquadric:
+      detail::evaluate_basis_at_lanes_of<KernelType::multiquadric>(lanes, terms, t, first, count, out);
+      return;
+    case KernelType::gaussian:
+      detail::evaluate_basis_at_lanes_of<KernelType::gaussian>(lanes, terms, t, first, count, out);
+      return;
+    case KernelType::inverse_multiquadric:
+      detail::evaluate_basis_at_lanes_of<KernelType::inverse_multiquadric>(lanes, terms, t, first, count, out);
+      return;
+    case KernelType::inverse_quadric:
+      detail::evaluate_basis_at_lanes_of<KernelType::inverse_quadric>(lanes, terms, t, first, count, out);
       return;
   }
 }

@@ -4,6 +4,7 @@
 // baselines both provide it, so that they are measured by the same code.
 
 #include <cmath>
+#include <span>
 #include <string_view>
 #include <vector>
 
@@ -23,6 +24,13 @@ class Profiles {
   virtual const std::vector<double>& knot_times() const = 0;
   // out[i] = q_joint^(first + i)(t) for i < count; first + count − 1 ≤ kMaxOrder.
   virtual void derivatives(int joint, double t, int first, int count, double* out) const = 0;
+  // The same at many times: out[i·count + k] = q_joint^(first + k)(times[i]). One call for
+  // an analysis grid, which a representation may evaluate several times at once.
+  virtual void derivatives_at(int joint, std::span<const double> times, int first, int count, double* out) const {
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      derivatives(joint, times[i], first, count, out + i * static_cast<std::size_t>(count));
+    }
+  }
 
   // Derivatives of order above this may jump at the breakpoints (a spline's pieces);
   // the analysis then also looks at both sides of each breakpoint.

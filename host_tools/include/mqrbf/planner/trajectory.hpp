@@ -43,6 +43,7 @@ struct Trajectory final : Profiles {
   const std::vector<double>& knot_times() const override { return knots; }
   // Inside [0, T] as the basis gives it, no clamping (at_time holds the end state).
   void derivatives(int joint, double t, int first, int count, double* out) const override;
+  void derivatives_at(int joint, std::span<const double> times, int first, int count, double* out) const override;
   double feature_scale(int joint) const override { return joints[static_cast<std::size_t>(joint)].sigma; }
   // q, q', q'', q''' of every joint; outside [0, T] the end state is held
   // (position of the nearest end, zero derivatives).
