@@ -329,36 +329,52 @@ State Trajectory::at_time(double t) const {
 
 namespace {
 
-template <KernelType K>
-double parameter_gradient_of(const JointTrajectory& jt, const JointSensitivity& sensitivity, int order, double t,
-                             double* out) {
-  const KernelShape<double> shape = make_kernel_shape(K, jt.sigma);
+// q^(order)(t) and its gradient (out) at one time, or at one time per lane when Scalar
+// is Lanes<double, N>.
+template <KernelType K, typename Scalar>
+Scalar parameter_gradient_of(const JointTrajectory& jt, const JointSensitivity& sensitivity, int order,
+                             const Scalar& t, Scalar* out) {
+  const KernelShape<Scalar> shape = broadcast_shape<Scalar>(make_kernel_shape(K, jt.sigma));
+  const Scalar sigma = broadcast_to<Scalar>(jt.sigma);
   const auto parameters = sensitivity.weight.cols();
   const auto intervals = parameters - 1;
-  for (Eigen::Index p = 0; p < parameters; ++p) out[p] = 0.0;
-  double value = 0.0;
+  for (Eigen::Index p = 0; p < parameters; ++p) out[p] = Scalar(0);
+  Scalar value = Scalar(0);
   for (std::size_t c = 0; c < jt.basis.size(); ++c) {
     const BasisTerm<double>& term = jt.basis[c];
     const int k = term.order + order;
-    const double r = t - term.center;
-    double d[kMaxKernelDerivative + 1];
-    double by_sigma[kMaxKernelDerivative + 1];
-    kernel_derivatives_of<K>(shape, r, k + 3, d);
-    sigma_derivatives_from<K>(shape, jt.sigma, r, d, k + 1, by_sigma);
-    value += term.weight * d[k];
+    const Scalar r = t - broadcast_to<Scalar>(term.center);
+    const Scalar weight = broadcast_to<Scalar>(term.weight);
+    Scalar d[kMaxKernelDerivative + 1];
+    Scalar by_sigma[kMaxKernelDerivative + 1];
+    // Orders known at compile time, so that the recurrences unroll into straight code.
+    const auto with = [&]<int Count>() {
+      kernel_derivatives_of<K>(shape, r, Count + 2, d);
+      sigma_derivatives_from<K>(shape, sigma, r, d, Count, by_sigma);
+    };
+    switch (k) {
+      case 0: with.template operator()<1>(); break;
+      case 1: with.template operator()<2>(); break;
+      case 2: with.template operator()<3>(); break;
+      case 3: with.template operator()<4>(); break;
+      case 4: with.template operator()<5>(); break;
+      case 5: with.template operator()<6>(); break;
+      default: with.template operator()<7>(); break;  // k ≤ kMaxBasisOrder + 3
+    }
+    value += weight * d[k];
     const auto row = static_cast<Eigen::Index>(c);
     for (Eigen::Index l = 0; l < intervals; ++l) {
-      out[l] += sensitivity.weight(row, l) * d[k] - term.weight * d[k + 1] * sensitivity.center(row, l);
+      out[l] += broadcast_to<Scalar>(sensitivity.weight(row, l)) * d[k] -
+                weight * d[k + 1] * broadcast_to<Scalar>(sensitivity.center(row, l));
     }
-    out[intervals] += sensitivity.weight(row, intervals) * d[k] + term.weight * by_sigma[k];
+    out[intervals] += broadcast_to<Scalar>(sensitivity.weight(row, intervals)) * d[k] + weight * by_sigma[k];
   }
   return value;
 }
 
-}  // namespace
-
-double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
-                          double t, double* out) {
+template <typename Scalar>
+Scalar parameter_gradient_at(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                             const Scalar& t, Scalar* out) {
   const JointTrajectory& jt = trajectory.joints[static_cast<std::size_t>(joint)];
   switch (trajectory.kernel) {
     case KernelType::multiquadric:
@@ -369,7 +385,31 @@ double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& 
     case KernelType::inverse_quadric:
       return parameter_gradient_of<KernelType::inverse_quadric>(jt, sensitivity, order, t, out);
   }
-  return 0.0;
+  return Scalar(0);
+}
+
+}  // namespace
+
+double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                          double t, double* out) {
+  return parameter_gradient_at(trajectory, sensitivity, joint, order, t, out);
+}
+
+void parameter_gradients(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                         std::span<const double> times, double* values, double* out) {
+  constexpr std::size_t kLanes = 4;
+  using Lane = Lanes<double, kLanes>;
+  const auto parameters = static_cast<std::size_t>(sensitivity.weight.cols());
+  std::vector<Lane> gradient(parameters);
+  for (std::size_t i = 0; i < times.size(); i += kLanes) {
+    Lane t = Lane::broadcast(times[i]);  // a last group short of four repeats its first time
+    for (std::size_t lane = 1; lane < kLanes && i + lane < times.size(); ++lane) t.v[lane] = times[i + lane];
+    const Lane value = parameter_gradient_at(trajectory, sensitivity, joint, order, t, gradient.data());
+    for (std::size_t lane = 0; lane < kLanes && i + lane < times.size(); ++lane) {
+      values[i + lane] = value.v[lane];
+      for (std::size_t p = 0; p < parameters; ++p) out[(i + lane) * parameters + p] = gradient[p].v[lane];
+    }
+  }
 }
 
 Result<Trajectory> interpolate(const InterpolationProblem& problem) { return interpolate(problem, nullptr); }

@@ -14,36 +14,36 @@ namespace mqrbf::planner {
 // d[0 … count+1] = φ^(0 … count+1)(r) of the same kernel and σ, which the caller has
 // computed anyway: the σ-derivatives then cost no square root or exp of their own (the
 // companion of MQ and IMQ shares u = r² + σ², and so its 1/√u). count + 1 ≤ kMaxKernelDerivative.
-template <KernelType K>
-MQRBF_ALWAYS_INLINE void sigma_derivatives_from(const KernelShape<double>& shape, double sigma, double r,
-                                                const double* d, int count, double* out) {
+template <KernelType K, typename Scalar>
+MQRBF_ALWAYS_INLINE void sigma_derivatives_from(const KernelShape<Scalar>& shape, const Scalar& sigma, const Scalar& r,
+                                                const Scalar* d, int count, Scalar* out) {
   if constexpr (K == KernelType::multiquadric) {
     // IMQ's r-derivatives from g = 1/√u = 1/φ, by IMQ's own recurrence (kernel.hpp).
-    const double g = 1.0 / d[0];
-    const double inv_u = g * g;
-    double imq[kMaxKernelDerivative + 1];
+    const Scalar g = Scalar(1) / d[0];
+    const Scalar inv_u = g * g;
+    Scalar imq[kMaxKernelDerivative + 1];
     imq[0] = g;
     if (count > 1) imq[1] = -r * g * inv_u;
     detail::power_recurrence(-1, r, inv_u, 0, count, imq);
     for (int k = 0; k < count; ++k) out[k] = sigma * imq[k];
   } else if constexpr (K == KernelType::inverse_multiquadric) {
     // MQ^(k+2), from MQ'' = σ²·u^{−3/2} = σ²·g·inv_u with g = φ.
-    const double g = d[0];
-    const double inv_u = g * g;
-    double mq[kMaxKernelDerivative + 3];
+    const Scalar g = d[0];
+    const Scalar inv_u = g * g;
+    Scalar mq[kMaxKernelDerivative + 3];
     mq[2] = shape.sigma_sq * g * inv_u;
-    if (count > 1) mq[3] = -3.0 * r * mq[2] * inv_u;
+    if (count > 1) mq[3] = Scalar(-3) * r * mq[2] * inv_u;
     detail::power_recurrence(-3, r, inv_u, 2, count + 2, mq);
     for (int k = 0; k < count; ++k) out[k] = -mq[k + 2] / sigma;
   } else if constexpr (K == KernelType::inverse_quadric) {
-    double binomial[kMaxKernelDerivative + 1];
+    int binomial[kMaxKernelDerivative + 1];
     for (int k = 0; k < count; ++k) {
       // Row k of Pascal's triangle, built in place.
-      binomial[k] = 1.0;
+      binomial[k] = 1;
       for (int i = k - 1; i > 0; --i) binomial[i] += binomial[i - 1];
-      double square = 0.0;
-      for (int i = 0; i <= k; ++i) square += binomial[i] * d[i] * d[k - i];
-      out[k] = -2.0 * sigma * square;
+      Scalar square = Scalar(0);
+      for (int i = 0; i <= k; ++i) square += Scalar(binomial[i]) * d[i] * d[k - i];
+      out[k] = Scalar(-2) * sigma * square;
     }
   } else {
     static_assert(K == KernelType::gaussian);

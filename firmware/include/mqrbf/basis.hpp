@@ -34,12 +34,19 @@ struct BasisTerm {
 template <KernelType K, typename Scalar>
 MQRBF_ALWAYS_INLINE constexpr void accumulate_term(const KernelShape<Scalar>& shape, Scalar r, const Scalar& weight, int lowest, int count,
                                Scalar* out) {
-  Scalar d[kMaxKernelDerivative + 1]{};
+  Scalar d[kMaxKernelDerivative + 1];  // kernel_derivatives_of writes the lowest + count used
   kernel_derivatives_of<K>(shape, r, lowest + count, d);
 #pragma GCC unroll 4
   for (int i = 0; i < count; ++i) {
     out[i] += weight * d[lowest + i];
   }
+}
+
+// One shape in every lane (see broadcast_to).
+template <typename Lane, typename Scalar>
+MQRBF_ALWAYS_INLINE constexpr KernelShape<Lane> broadcast_shape(const KernelShape<Scalar>& shape) {
+  return {shape.type, broadcast_to<Lane>(shape.sigma_sq), broadcast_to<Lane>(shape.inv_sigma_sq),
+          broadcast_to<Lane>(shape.half_inv_sigma_sq)};
 }
 
 namespace detail {
@@ -97,8 +104,7 @@ template <typename Scalar, int N>
 constexpr void evaluate_basis(const KernelShape<Scalar>& shape, std::span<const BasisTerm<Scalar>> terms,
                               const Lanes<Scalar, N>& t, int first, int count, Lanes<Scalar, N>* out) {
   using Lane = Lanes<Scalar, N>;
-  const KernelShape<Lane> lanes{shape.type, Lane::broadcast(shape.sigma_sq), Lane::broadcast(shape.inv_sigma_sq),
-                                Lane::broadcast(shape.half_inv_sigma_sq)};
+  const KernelShape<Lane> lanes = broadcast_shape<Lane>(shape);
   for (int i = 0; i < count; ++i) {
     out[i] = Lane(0);
   }

@@ -17,7 +17,9 @@ namespace mqrbf {
 
 template <typename T, int N>
 struct Lanes {
-  T v[static_cast<std::size_t>(N)]{};
+  // Not zeroed by default: every operation writes all lanes, and the planner's arrays of
+  // derivatives on Lanes were a third of its gradient's time in zeroing. Lanes x{} is 0.
+  T v[static_cast<std::size_t>(N)];
 
   constexpr Lanes() = default;
   MQRBF_ALWAYS_INLINE constexpr explicit Lanes(int x) {
@@ -56,6 +58,17 @@ struct Lanes {
   }
   MQRBF_ALWAYS_INLINE constexpr Lanes& operator+=(const Lanes& b) { return *this = *this + b; }
 };
+
+// x in every lane of S, or x itself when S is a plain scalar type: code templated on
+// its lane type then reads the same for one value and for N.
+template <typename S, typename T>
+MQRBF_ALWAYS_INLINE constexpr S broadcast_to(const T& x) {
+  if constexpr (requires { S::broadcast(x); }) {
+    return S::broadcast(x);
+  } else {
+    return S(x);
+  }
+}
 
 template <typename T, int N>
 MQRBF_ALWAYS_INLINE constexpr Lanes<T, N> rsqrt(const Lanes<T, N>& x) {

@@ -81,6 +81,10 @@ Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<
 // out must hold m entries. order 0 … 3. Returns q^(order)(t), which comes with it.
 double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
                         double t, double* out);
+// The same at many times at once (four per pass): values[i] = q^(order)(times[i]) and
+// its gradient in out[i·m … i·m + m − 1].
+void parameter_gradients(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
+                         std::span<const double> times, double* values, double* out);
 
 // The task's waypoints, boundary conditions and settings with these parameters; the
 // task must outlive the problem.
