@@ -65,7 +65,7 @@ MQRBF_ALWAYS_INLINE constexpr void accumulate_terms(const KernelShape<Lane>& sha
     const Lane weight = broadcast_to<Lane>(term.weight);
     const int lowest = term.order + first;
     [&]<int... L>(std::integer_sequence<int, L...>) {
-      ((lowest == L && (accumulate_term<K>(shape, r, weight, L, Count, out), true)) || ...);
+      (void)((lowest == L && (accumulate_term<K>(shape, r, weight, L, Count, out), true)) || ...);
     }(std::make_integer_sequence<int, kMaxKernelDerivative + 2 - Count>{});
   }
 }
@@ -74,7 +74,7 @@ template <KernelType K, typename Scalar, typename Lane>
 constexpr void evaluate_basis_of(const KernelShape<Lane>& shape, std::span<const BasisTerm<Scalar>> terms,
                                  const Lane& t, int first, int count, Lane* out) {
   [&]<int... C>(std::integer_sequence<int, C...>) {
-    ((count == C + 1 && (accumulate_terms<K, C + 1>(shape, terms, t, first, out), true)) || ...);
+    (void)((count == C + 1 && (accumulate_terms<K, C + 1>(shape, terms, t, first, out), true)) || ...);
   }(std::make_integer_sequence<int, kMaxKernelDerivative + 1>{});
 }
 
