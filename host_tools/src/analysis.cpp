@@ -224,6 +224,23 @@ const QuadratureRule& gauss_legendre_rule(int n) {
   return it->second;
 }
 
+QuadratureNodes jerk_quadrature(const std::vector<double>& knots, int pieces) {
+  pieces = std::max(pieces, 1);
+  const QuadratureRule& rule = gauss_legendre_rule(8);
+  QuadratureNodes nodes;
+  for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
+    const double width = (knots[i + 1] - knots[i]) / pieces;
+    for (int piece = 0; piece < pieces; ++piece) {
+      const double mid = knots[i] + (piece + 0.5) * width;
+      for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
+        nodes.times.push_back(mid + 0.5 * width * rule.nodes[q]);
+        nodes.weights.push_back(0.5 * width * rule.weights[q]);
+      }
+    }
+  }
+  return nodes;
+}
+
 JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options) {
   return locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options),
                         std::clamp(options.lowest_order, 0, kHighestAnalysedOrder), options.peak_tolerance);
@@ -262,7 +279,8 @@ Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options) {
   Metrics metrics;
   metrics.duration = trajectory.duration();
   const double duration = metrics.duration;
-  const int pieces = std::max(options.quadrature_pieces, 1);
+  const QuadratureNodes nodes = jerk_quadrature(trajectory.knot_times(), options.quadrature_pieces);
+  std::vector<double> jerks(nodes.times.size());
   for (int joint = 0; joint < trajectory.joint_count(); ++joint) {
     const JointExtrema found = joint_extrema(trajectory, joint, options);
     JointMetrics m;
@@ -276,17 +294,8 @@ Metrics analyze(const Profiles& trajectory, const AnalysisOptions& options) {
     m.jerk_mean = total_variation(found.of_order[2]) / duration;
 
     double jerk_squared = 0.0;
-    const std::vector<double>& knots = trajectory.knot_times();
-    for (std::size_t i = 0; i + 1 < knots.size(); ++i) {
-      const double a = knots[i];
-      const double piece = (knots[i + 1] - a) / pieces;
-      for (int p = 0; p < pieces; ++p) {
-        jerk_squared += integrate_gauss_legendre(a + p * piece, a + (p + 1) * piece, 8, [&](double t) {
-          const double jerk = trajectory.derivative(joint, 3, t);
-          return jerk * jerk;
-        });
-      }
-    }
+    trajectory.derivatives_at(joint, nodes.times, 3, 1, jerks.data());
+    for (std::size_t q = 0; q < jerks.size(); ++q) jerk_squared += nodes.weights[q] * jerks[q] * jerks[q];
     m.jerk_rms = std::sqrt(jerk_squared / duration);
     metrics.jerk_index += m.jerk_rms;
     metrics.joints.push_back(std::move(m));

@@ -207,26 +207,11 @@ class Problem {
 
     double jerk_index = 0.0;
     std::vector<double> jerk_index_gradient(n, 0.0);
-    // Gauss–Legendre nodes of the JM integral, the same for every joint.
-    std::vector<double> nodes;
-    std::vector<double> node_weights;
-    if (objective_.mode != Objective::Mode::min_time) {
-      const int pieces = std::max(options_.analysis.quadrature_pieces, 1);
-      const QuadratureRule& rule = gauss_legendre_rule(8);
-      for (int i = 0; i < intervals_; ++i) {
-        const double a = trajectory.knots[static_cast<std::size_t>(i)];
-        const double width = (trajectory.knots[static_cast<std::size_t>(i) + 1] - a) / pieces;
-        for (int piece = 0; piece < pieces; ++piece) {
-          const double mid = a + (piece + 0.5) * width;
-          for (std::size_t q = 0; q < rule.nodes.size(); ++q) {
-            nodes.push_back(mid + 0.5 * width * rule.nodes[q]);
-            node_weights.push_back(0.5 * width * rule.weights[q]);
-          }
-        }
-      }
-    }
-    std::vector<double> jerks(nodes.size());
-    std::vector<double> jerk_gradients(nodes.size() * gradient.size());
+    const QuadratureNodes nodes = objective_.mode == Objective::Mode::min_time
+                                      ? QuadratureNodes{}
+                                      : jerk_quadrature(trajectory.knots, options_.analysis.quadrature_pieces);
+    std::vector<double> jerks(nodes.times.size());
+    std::vector<double> jerk_gradients(nodes.times.size() * gradient.size());
     std::size_t row = 0;
     for (int j = 0; j < joints_; ++j) {
       const JointSensitivity& sensitivity = sensitivities[static_cast<std::size_t>(j)];
@@ -253,12 +238,12 @@ class Problem {
       // JM_j = √(I/T), I = ∫ q'''² dt; dI/dp = ∫ 2 q''' ∂q'''/∂p dt + q'''(T)²·dT/dp.
       double integral = 0.0;
       std::vector<double> integral_gradient(gradient.size(), 0.0);
-      parameter_gradients(trajectory, sensitivity, j, 3, nodes, jerks.data(), jerk_gradients.data());
-      for (std::size_t q = 0; q < nodes.size(); ++q) {
-        const double jerk = jerks[q];
-        integral += node_weights[q] * jerk * jerk;
+      parameter_gradients(trajectory, sensitivity, j, 3, nodes.times, jerks.data(), jerk_gradients.data());
+      for (std::size_t q = 0; q < jerks.size(); ++q) {
+        const double weight = nodes.weights[q];
+        integral += weight * jerks[q] * jerks[q];
         const double* at = &jerk_gradients[q * gradient.size()];
-        for (std::size_t p = 0; p < gradient.size(); ++p) integral_gradient[p] += node_weights[q] * 2.0 * jerk * at[p];
+        for (std::size_t p = 0; p < gradient.size(); ++p) integral_gradient[p] += weight * 2.0 * jerks[q] * at[p];
       }
       const double end_jerk = trajectory.derivative(j, 3, duration);
       const double rms = std::sqrt(integral / duration);

@@ -91,6 +91,14 @@ struct QuadratureRule {
 };
 const QuadratureRule& gauss_legendre_rule(int n);
 
+// The nodes and weights of the JM integral ∫ (q‴)² dt: `pieces` pieces of the 8-point
+// rule per knot interval (AnalysisOptions::quadrature_pieces), the same for every joint.
+struct QuadratureNodes {
+  std::vector<double> times;
+  std::vector<double> weights;
+};
+QuadratureNodes jerk_quadrature(const std::vector<double>& knots, int pieces);
+
 // ∫ f(t) dt over [a, b] with the n-point Gauss–Legendre rule.
 template <typename F>
 double integrate_gauss_legendre(double a, double b, int n, F&& f) {
