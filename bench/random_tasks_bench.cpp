@@ -16,8 +16,9 @@
 // A program that prints a table, not a Google Benchmark: it measures answers.
 //
 //   mqrbf_bench_random_tasks [tasks=600] [seed=11] [first=0]   (tasks first … first+tasks−1)
-// MQRBF_BENCH_VERBOSE=1 lists the failures and beaten plans; MQRBF_BENCH_QUICK=1 skips
-// the two 4-start probes (the slow part), for quick comparisons.
+// MQRBF_BENCH_VERBOSE=1 lists the failures and beaten plans; MQRBF_BENCH_TASKS=1 prints
+// one line per task (T, evaluations, time, the seed-2 min-time T / T) for comparing runs
+// task by task; MQRBF_BENCH_QUICK=1 skips the two 4-start probes (the slow part).
 
 #include <algorithm>
 #include <chrono>
@@ -160,6 +161,12 @@ int main(int argc, char** argv) {
       if (!by_probe[p]) continue;
       ++beaten_by[p];
       by += (by.empty() ? "" : ", ") + std::string(kProbeNames[p]);
+    }
+    if (std::getenv("MQRBF_BENCH_TASKS") != nullptr) {
+      std::printf("  task %s: T %.6f, %d evaluations, %.1f ms; seed-2 min-time %s%s\n", task.source.c_str(), T,
+                  fastest->report.evaluations, 1e3 * min_time_seconds.back(),
+                  seeded ? std::to_string(seeded->trajectory.duration() / T).c_str() : "-",
+                  by.empty() ? "" : ", beaten");
     }
     if (by.empty()) ++optimal;
     else failures.push_back(task.source + ": beaten by " + by + " (ends " + ends_kind(task) + ", T = " + std::to_string(T) +
