@@ -705,6 +705,7 @@ Result<R> best_of_starts(const Task& task, const Objective& objective, const Opt
       evaluations += attempt.evaluations;
       iterations += attempt.iterations;
       if (attempt.converged) ++starts.converged;
+      starts.values.push_back(attempt.result ? attempt.value : HUGE_VAL);
       if (attempt.result) {
         ++starts.feasible;
         // A later start must win by more than the solver's own tolerance: below that,
@@ -1089,6 +1090,10 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // evaluations 256 -> 236 -> 127 -> 138, same optimality. With 4 starts, the other
 // starts' shapes too: 7 of the 10 plans that independent probes (other seeds) beat
 // on 200 random tasks are no longer beaten, for about twice the evaluations.
+// The first round also runs shortest_stretch directly (as the starts do) from
+// starts / 2 more draws of the same stream: where the starts disagree the valleys are
+// many, and a few more cheap starts find the ones the starts' JM shapes miss
+// (random-11-30: every start has σ above 0.5 h̄, the shortest plan is at 0.3 h̄).
 void polish(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
             int& evaluations) {
   OptimizeOptions local = options;
@@ -1100,13 +1105,14 @@ void polish(const Task& task, const OptimizeOptions& options, const Candidate& o
     // The first round from every start's shape (drawn again as best_of_starts drew
     // them: the same seed gives the same starts), later rounds from the best shape.
     std::vector<Candidate> seeds;
+    std::vector<Candidate> more_starts;
     if (round == 0) {
       seeds.push_back(origin);
       std::mt19937_64 random(options.seed);
-      for (int k = 1; k < options.starts; ++k) {
+      for (int k = 1; k < options.starts + options.starts / 2; ++k) {
         if (std::optional<Candidate> drawn = draw_start(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0},
                                                          origin, random)) {
-          seeds.push_back(std::move(*drawn));
+          (k < options.starts ? seeds : more_starts).push_back(std::move(*drawn));
         }
       }
     } else {
@@ -1121,6 +1127,14 @@ void polish(const Task& task, const OptimizeOptions& options, const Candidate& o
       stretch(c, T / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
       c = smoothest_shape(task, local, c, evaluations);
       Attempt<Optimized> shorter = shortest_stretch(task, local, c);
+      evaluations += shorter.evaluations;
+      if (shorter.result && (!next || shorter.result->trajectory.duration() < next->trajectory.duration())) {
+        next = std::move(shorter.result).value();
+      }
+    }
+    for (const Candidate& from : more_starts) {
+      if (evaluations >= options.polish_evaluations) break;
+      Attempt<Optimized> shorter = shortest_stretch(task, local, from);
       evaluations += shorter.evaluations;
       if (shorter.result && (!next || shorter.result->trajectory.duration() < next->trajectory.duration())) {
         next = std::move(shorter.result).value();
@@ -1175,7 +1189,16 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
       }
     }
   }
-  if (best && min_time) {
+  // Starts that all end on one T (to 1e-5) found one valley from different points: the
+  // polish is skipped there. Of the 195 random tasks (seed 11) that plan, 55 agree; the
+  // polish shortened none of them by 0.01 %, and skipping it takes their evaluations
+  // from 410 to 108 (median).
+  const bool starts_agree =
+      best && best->starts.values.size() > 1 &&
+      std::all_of(best->starts.values.begin(), best->starts.values.end(),
+                  [&](double T) { return std::abs(T - best->trajectory.duration()) <= 1e-5 * best->trajectory.duration(); });
+  if (best && min_time && starts_agree) best->report.status += "; every start ended on this T, so no polish";
+  if (best && min_time && !starts_agree) {
     int evaluations = 0;
     const double before = best->trajectory.duration();
     polish(task, options, *start, *best, evaluations);

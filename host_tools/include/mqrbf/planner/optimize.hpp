@@ -63,8 +63,9 @@ struct OptimizeOptions {
   // Start k is the same for any starts > k, so more starts never do worse.
   int starts = 1;
   std::uint64_t seed = 1;
-  // Minimum time only: after the starts, the plan is polished by rounds of a JM solve
-  // at its T followed by a shortest-stretch solve (optimize.cpp, polish), at most 6
+  // Minimum time only: after the starts, unless they all ended on one T, the plan is
+  // polished by rounds of a JM solve at its T followed by a shortest-stretch solve, the
+  // first round also from starts / 2 more draws (optimize.cpp, polish), at most 6
   // rounds and this many evaluations (a count, so the answer does not depend on the
   // machine's load); a run the budget cuts short says so in its report's status.
   int polish_evaluations = 4000;
@@ -80,6 +81,9 @@ struct StartsReport {
   int converged = 0;
   int feasible = 0;
   int best = -1;
+  // Each start's verified objective, in start order (HUGE_VAL where its end failed the
+  // verdict; a start that could not be drawn has none).
+  std::vector<double> values;
 };
 
 
