@@ -663,6 +663,51 @@ TEST(Issue11, MinimumTimeMatchesABruteForceScanOfTheShape) {
   }
 }
 
+// Two knot intervals and null end values (random-11-30: one joint, Gaussian kernel): at
+// T = 1 a shape is h_1/T and σ/h̄, and its shortest T is its sampled_time_scale. A scan
+// of σ/h̄ over [0.1, 2], with a golden-section search over h_1/T for each, finds two
+// valleys, σ ≈ 0.3 h̄ and σ ≈ 1.6 h̄, 1.5 % apart; every one of the 4 default starts
+// (σ ≥ 0.5 h̄) ends in the longer one, and the plan must still be within 0.5 % of the
+// scan's best (the polish's extra starts, optimize.cpp, find the shorter valley).
+TEST(Issue11, MinimumTimeFindsTheShorterOfTwoSigmaValleys) {
+  const Task task = testing::random_task(11, 30);
+  ASSERT_EQ(task.joint_count(), 1);
+  ASSERT_EQ(task.knot_count(), 3);
+  const auto scale_of = [&](double first, double ratio) {  // ratio = σ / h̄, h̄ = 1/2 at T = 1
+    const Result<Trajectory> shape = interpolate(
+        interpolation_problem(task, std::vector<double>{first, 1.0 - first}, std::vector<double>{0.5 * ratio}));
+    return shape ? sampled_time_scale(task, *shape) : HUGE_VAL;
+  };
+  double shortest = HUGE_VAL;
+  double longer_valley = HUGE_VAL;  // the best with σ above 0.5 h̄
+  const double golden = (std::sqrt(5.0) - 1.0) / 2.0;
+  for (int s = 0; s <= 30; ++s) {
+    const double ratio = 0.1 * std::pow(20.0, s / 30.0);
+    double a = 0.05, b = 0.95;
+    double left = b - golden * (b - a), right = a + golden * (b - a);
+    double at_left = scale_of(left, ratio), at_right = scale_of(right, ratio);
+    for (int step = 0; step < 16; ++step) {
+      if (at_left < at_right) {
+        b = right, right = left, at_right = at_left;
+        left = b - golden * (b - a), at_left = scale_of(left, ratio);
+      } else {
+        a = left, left = right, at_left = at_right;
+        right = a + golden * (b - a), at_right = scale_of(right, ratio);
+      }
+    }
+    const double best = std::min(at_left, at_right);
+    shortest = std::min(shortest, best);
+    if (ratio > 0.5) longer_valley = std::min(longer_valley, best);
+  }
+  EXPECT_LT(shortest, 0.99 * longer_valley);
+  OptimizeOptions options;
+  options.starts = 4;
+  const Result<Optimized> fastest = optimize(task, min_time(), options);
+  ASSERT_TRUE(fastest) << fastest.error().message;
+  EXPECT_LE(fastest->trajectory.duration(), 1.005 * shortest) << fastest->report.status;
+  EXPECT_TRUE(certify(fastest->trajectory, task).safe());
+}
+
 // The min-time polish is bounded by a count of evaluations, not a time: the same task
 // gives the same plan to the last bit, and a budget too small to polish stops it,
 // says so, and still returns a certified plan, the unpolished (longer) one.
