@@ -1091,9 +1091,13 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // starts' shapes too: 7 of the 10 plans that independent probes (other seeds) beat
 // on 200 random tasks are no longer beaten, for about twice the evaluations.
 // The first round also runs shortest_stretch directly (as the starts do) from
-// starts / 2 more draws of the same stream: where the starts disagree the valleys are
-// many, and a few more cheap starts find the ones the starts' JM shapes miss
-// (random-11-30: every start has σ above 0.5 h̄, the shortest plan is at 0.3 h̄).
+// starts / 4 more draws of the same stream: where the starts disagree the valleys are
+// many, and a cheap extra start finds ones the starts' JM shapes miss (random-11-30:
+// every start has σ above 0.5 h̄, the shortest plan is at 0.3 h̄). And the first
+// start's shape gets a second JM solve at 0.99 T, a T the best plan cannot meet, where
+// SLSQP must reshape rather than only smooth (the fixed-T probes' point; random-11-103:
+// 10.28 -> 10.17 s). JM at 0.99 T instead of at T, or for every seed, loses as many
+// tasks as it wins; in addition, for the first start only, it loses none.
 void polish(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
             int& evaluations) {
   OptimizeOptions local = options;
@@ -1104,27 +1108,30 @@ void polish(const Task& task, const OptimizeOptions& options, const Candidate& o
     std::optional<Optimized> next;
     // The first round from every start's shape (drawn again as best_of_starts drew
     // them: the same seed gives the same starts), later rounds from the best shape.
-    std::vector<Candidate> seeds;
+    // Each seed with the share of T its JM solve runs at.
+    std::vector<std::pair<Candidate, double>> seeds;
     std::vector<Candidate> more_starts;
     if (round == 0) {
-      seeds.push_back(origin);
+      seeds.emplace_back(origin, 1.0);
       std::mt19937_64 random(options.seed);
-      for (int k = 1; k < options.starts + options.starts / 2; ++k) {
+      for (int k = 1; k < options.starts + options.starts / 4; ++k) {
         if (std::optional<Candidate> drawn = draw_start(task, Objective{Objective::Mode::min_time, 1.0, 0.0, 0.0},
                                                          origin, random)) {
-          (k < options.starts ? seeds : more_starts).push_back(std::move(*drawn));
+          if (k < options.starts) seeds.emplace_back(std::move(*drawn), 1.0);
+          else more_starts.push_back(std::move(*drawn));
         }
       }
+      seeds.emplace_back(origin, 0.99);
     } else {
-      seeds.push_back(best.parameters);
+      seeds.emplace_back(best.parameters, 1.0);
     }
-    for (const Candidate& from : seeds) {
+    for (const auto& [from, share] : seeds) {
       if (evaluations >= options.polish_evaluations) {
         best.report.status += "; polishing stopped by its evaluation budget";
         return;
       }
       Candidate c = from;
-      stretch(c, T / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
+      stretch(c, share * T / std::accumulate(c.intervals.begin(), c.intervals.end(), 0.0));
       c = smoothest_shape(task, local, c, evaluations);
       Attempt<Optimized> shorter = shortest_stretch(task, local, c);
       evaluations += shorter.evaluations;
