@@ -1097,7 +1097,7 @@ std::optional<Optimized> certified(const Task& task, const Candidate& c) {
 // start's shape gets a second JM solve at 0.99 T, a T the best plan cannot meet, where
 // SLSQP must reshape rather than only smooth (the fixed-T probes' point; random-11-103:
 // 10.28 -> 10.17 s). JM at 0.99 T instead of at T, or for every seed, loses as many
-// tasks as it wins; in addition, for the first start only, it loses none.
+// tasks as it wins; in addition, for the first start only, no task becomes beaten.
 void polish(const Task& task, const OptimizeOptions& options, const Candidate& origin, Optimized& best,
             int& evaluations) {
   OptimizeOptions local = options;
