@@ -347,20 +347,8 @@ Scalar parameter_gradient_of(const JointTrajectory& jt, const JointSensitivity& 
     const Scalar weight = broadcast_to<Scalar>(term.weight);
     Scalar d[kMaxKernelDerivative + 1];
     Scalar by_sigma[kMaxKernelDerivative + 1];
-    // Orders known at compile time, so that the recurrences unroll into straight code.
-    const auto with = [&]<int Count>() {
-      kernel_derivatives_of<K>(shape, r, Count + 2, d);
-      sigma_derivatives_from<K>(shape, sigma, r, d, Count, by_sigma);
-    };
-    switch (k) {
-      case 0: with.template operator()<1>(); break;
-      case 1: with.template operator()<2>(); break;
-      case 2: with.template operator()<3>(); break;
-      case 3: with.template operator()<4>(); break;
-      case 4: with.template operator()<5>(); break;
-      case 5: with.template operator()<6>(); break;
-      default: with.template operator()<7>(); break;  // k ≤ kMaxBasisOrder + 3
-    }
+    kernel_derivatives_of<K>(shape, r, k + 3, d);
+    sigma_derivatives_from<K>(shape, sigma, r, d, k + 1, by_sigma);
     value += weight * d[k];
     const auto row = static_cast<Eigen::Index>(c);
     for (Eigen::Index l = 0; l < intervals; ++l) {

@@ -11,7 +11,6 @@
 
 #include <cstdint>
 #include <span>
-#include <utility>
 
 #include "mqrbf/kernel.hpp"
 #include "mqrbf/lanes.hpp"
@@ -52,30 +51,23 @@ MQRBF_ALWAYS_INLINE constexpr KernelShape<Lane> broadcast_shape(const KernelShap
 
 namespace detail {
 
-// The terms at t (one time, or one per lane of Lane) with count fixed at compile time
-// and each term's lowest order dispatched to a compile-time value, so that the
-// recurrences unroll into straight code as in the evaluator (the planner's scans and
-// refinements spent half their time in the loops of a run-time count).
-template <KernelType K, int Count, typename Scalar, typename Lane>
-MQRBF_ALWAYS_INLINE constexpr void accumulate_terms(const KernelShape<Lane>& shape,
-                                                    std::span<const BasisTerm<Scalar>> terms, const Lane& t,
-                                                    int first, Lane* out) {
+template <KernelType K, typename Scalar>
+constexpr void evaluate_basis_of(const KernelShape<Scalar>& shape, std::span<const BasisTerm<Scalar>> terms, Scalar t,
+                                 int first, int count, Scalar* out) {
   for (const BasisTerm<Scalar>& term : terms) {
-    const Lane r = t - broadcast_to<Lane>(term.center);
-    const Lane weight = broadcast_to<Lane>(term.weight);
-    const int lowest = term.order + first;
-    [&]<int... L>(std::integer_sequence<int, L...>) {
-      (void)((lowest == L && (accumulate_term<K>(shape, r, weight, L, Count, out), true)) || ...);
-    }(std::make_integer_sequence<int, kMaxKernelDerivative + 2 - Count>{});
+    accumulate_term<K>(shape, t - term.center, term.weight, term.order + first, count, out);
   }
 }
 
-template <KernelType K, typename Scalar, typename Lane>
-constexpr void evaluate_basis_of(const KernelShape<Lane>& shape, std::span<const BasisTerm<Scalar>> terms,
-                                 const Lane& t, int first, int count, Lane* out) {
-  [&]<int... C>(std::integer_sequence<int, C...>) {
-    (void)((count == C + 1 && (accumulate_terms<K, C + 1>(shape, terms, t, first, out), true)) || ...);
-  }(std::make_integer_sequence<int, kMaxKernelDerivative + 1>{});
+template <KernelType K, typename Scalar, int N>
+constexpr void evaluate_basis_at_lanes_of(const KernelShape<Lanes<Scalar, N>>& shape,
+                                          std::span<const BasisTerm<Scalar>> terms, const Lanes<Scalar, N>& t,
+                                          int first, int count, Lanes<Scalar, N>* out) {
+  using Lane = Lanes<Scalar, N>;
+  for (const BasisTerm<Scalar>& term : terms) {
+    accumulate_term<K>(shape, t - Lane::broadcast(term.center), Lane::broadcast(term.weight), term.order + first,
+                       count, out);
+  }
 }
 
 }  // namespace detail
@@ -118,16 +110,16 @@ constexpr void evaluate_basis(const KernelShape<Scalar>& shape, std::span<const 
   }
   switch (shape.type) {
     case KernelType::multiquadric:
-      detail::evaluate_basis_of<KernelType::multiquadric>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_at_lanes_of<KernelType::multiquadric>(lanes, terms, t, first, count, out);
       return;
     case KernelType::gaussian:
-      detail::evaluate_basis_of<KernelType::gaussian>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_at_lanes_of<KernelType::gaussian>(lanes, terms, t, first, count, out);
       return;
     case KernelType::inverse_multiquadric:
-      detail::evaluate_basis_of<KernelType::inverse_multiquadric>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_at_lanes_of<KernelType::inverse_multiquadric>(lanes, terms, t, first, count, out);
       return;
     case KernelType::inverse_quadric:
-      detail::evaluate_basis_of<KernelType::inverse_quadric>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_at_lanes_of<KernelType::inverse_quadric>(lanes, terms, t, first, count, out);
       return;
   }
 }
