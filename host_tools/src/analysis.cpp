@@ -65,13 +65,14 @@ double cubic_root_guess(double a, double b, double fa, double fb, double da, dou
 // The extremum of q^(order−1) where q^(order) changes sign in [a, b]: Newton on
 // q^(order+1) from x, falling back to bisection whenever a step leaves the bracket.
 // Newton approaches the root from one side, so the bracket need not shrink to the
-// tolerance: a step below it, or a correction to the value below peak_tolerance of it
-// (AnalysisOptions), ends the search at the root of the local quadratic (its value off by
-// O(step³)); and a value within rounding of 0 ends it where it is (at an end
-// prescribed as 0, a robot at rest, rounding gives q^(order) a random sign, and the "root"
-// there is noise).
+// tolerance: a step below it, or a local quadratic whose peak is within peak_tolerance
+// of the true one (AnalysisOptions), ends the search at that quadratic's peak; and a
+// value within rounding of 0 ends it where it is (at an end prescribed as 0, a robot at
+// rest, rounding gives q^(order) a random sign, and the "root" there is noise).
+// The quadratic's peak is off by |q^(order+2)|·|step|³/6; third bounds q^(order+2)
+// on [a, b] (from the scan's slopes), with a factor 2 of margin.
 Extremum refine_extremum(const Profiles& trajectory, int joint, int order, double a, double b, double fa, double x,
-                         double rounding, double peak_tolerance) {
+                         double rounding, double peak_tolerance, double third) {
   const double tolerance = 1e-13 * std::max(1.0, trajectory.duration());
   double f[3];  // q^(order−1), q^(order), q^(order+1) at x
   if (!(x > a && x < b)) x = 0.5 * (a + b);
@@ -88,7 +89,8 @@ Extremum refine_extremum(const Profiles& trajectory, int joint, int order, doubl
       const double step = f[1] / f[2];
       const double newton = x - step;
       const double correction = 0.5 * f[1] * step;
-      if ((std::abs(step) <= tolerance || std::abs(correction) <= peak_tolerance * std::abs(f[0])) && newton >= a &&
+      const double model_error = third * std::abs(step * step * step) / 3.0;
+      if ((std::abs(step) <= tolerance || model_error <= peak_tolerance * std::abs(f[0])) && newton >= a &&
           newton <= b) {
         return {newton, f[0] - correction};
       }
@@ -102,36 +104,76 @@ Extremum refine_extremum(const Profiles& trajectory, int joint, int order, doubl
   return {x, f[0]};
 }
 
-// Each sign change of q^(order) on the grid (values; slopes holds q^(order+1) there),
-// appended to extrema (of q^(order−1)) in increasing time.
+// The cubic Hermite interpolant on [a, b] (values fa, fb, slopes da, db) at x.
+double cubic_hermite(double a, double b, double fa, double fb, double da, double db, double x) {
+  const double h = b - a;
+  const double theta = (x - a) / h;
+  const double t2 = theta * theta;
+  const double t3 = t2 * theta;
+  return fa * (2 * t3 - 3 * t2 + 1) + h * da * (t3 - 2 * t2 + theta) + fb * (3 * t2 - 2 * t3) + h * db * (t3 - t2);
+}
+
+// Each sign change of q^(order) on the grid (values; slopes holds q^(order+1) there,
+// lower q^(order−1)), appended to extrema (of q^(order−1); it holds the start, and
+// end_value is q^(order−1)(T)) in increasing time.
+// With refine_largest > 0 only the extrema whose value, read off the scan's cubic
+// Hermite of q^(order−1), could be among the refine_largest largest (ends included) are
+// refined; the others keep that estimate and the cubic root's time. A search constrains
+// its few largest peaks and needs no more; the verdict refines every one.
 void append_sign_changes(const Profiles& trajectory, int joint, int order, const std::vector<double>& grid,
-                         const std::vector<double>& values, const std::vector<double>& slopes, double peak_tolerance,
+                         const std::vector<double>& lower, const std::vector<double>& values,
+                         const std::vector<double>& slopes, double end_value, const AnalysisOptions& options,
                          std::vector<Extremum>& extrema) {
   double largest = 0.0;
   for (const double v : values) largest = std::max(largest, std::abs(v));
   const double rounding = 1e-13 * largest;
+  struct Found {
+    std::size_t cell;
+    Extremum estimate;  // exact where q^(order) is 0 on the grid
+    bool bracketed;
+  };
+  std::vector<Found> found;
   for (std::size_t i = 0; i + 1 < grid.size(); ++i) {
     const double fa = values[i];
     const double fb = values[i + 1];
     if (fa == 0.0) {
-      if (i > 0) extrema.push_back({grid[i], trajectory.derivative(joint, order - 1, grid[i])});
+      if (i > 0) found.push_back({i, {grid[i], trajectory.derivative(joint, order - 1, grid[i])}, false});
     } else if ((fa > 0.0) != (fb > 0.0) && fb != 0.0) {
       const double guess = cubic_root_guess(grid[i], grid[i + 1], fa, fb, slopes[i], slopes[i + 1]);
-      extrema.push_back(refine_extremum(trajectory, joint, order, grid[i], grid[i + 1], fa, guess, rounding,
-                                        peak_tolerance));
+      found.push_back({i, {guess, cubic_hermite(grid[i], grid[i + 1], lower[i], lower[i + 1], fa, fb, guess)}, true});
+    }
+  }
+  double threshold = 0.0;
+  const auto wanted = static_cast<std::size_t>(std::max(options.refine_largest, 0));
+  if (wanted > 0 && found.size() + 2 > wanted) {
+    std::vector<double> sizes{std::abs(extrema.back().value), std::abs(end_value)};
+    for (const Found& f : found) sizes.push_back(std::abs(f.estimate.value));
+    std::nth_element(sizes.begin(), sizes.begin() + static_cast<std::ptrdiff_t>(wanted - 1), sizes.end(),
+                     std::greater<>());
+    // The estimate is off by O(cell⁴) of the kernel's scale: a fifth is margin enough.
+    threshold = 0.8 * sizes[wanted - 1];
+  }
+  for (const Found& f : found) {
+    if (!f.bracketed || std::abs(f.estimate.value) < threshold) {
+      extrema.push_back(f.estimate);
+    } else {
+      const double third = std::abs(slopes[f.cell + 1] - slopes[f.cell]) / (grid[f.cell + 1] - grid[f.cell]);
+      extrema.push_back(refine_extremum(trajectory, joint, order, grid[f.cell], grid[f.cell + 1], values[f.cell],
+                                        f.estimate.time, rounding, options.peak_tolerance, third));
     }
   }
 }
 
 // Extrema of the orders from lowest to kHighestAnalysedOrder; lower orders are left empty.
 JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::vector<double>& grid, int lowest,
-                            double peak_tolerance) {
-  // q^(lowest+1) … q^(5) on the grid, one evaluation per grid point: q^(k+1) brackets
-  // the extrema of q^(k), and q^(k+2) starts their refinement next to them.
-  constexpr int kOrders = kHighestAnalysedOrder + 2;
+                            const AnalysisOptions& options) {
+  // q^(lowest) … q^(5) on the grid, one evaluation per grid point: q^(k+1) brackets
+  // the extrema of q^(k), q^(k+2) starts their refinement next to them, and q^(k)
+  // estimates their values.
+  constexpr int kOrders = kHighestAnalysedOrder + 3;
   const int count = kOrders - lowest;
   std::vector<double> scan(grid.size() * static_cast<std::size_t>(count));
-  trajectory.derivatives_at(joint, grid, lowest + 1, count, scan.data());
+  trajectory.derivatives_at(joint, grid, lowest, count, scan.data());
   std::vector<double> values[kOrders];
   for (int k = lowest; k < kOrders; ++k) {
     values[k].resize(grid.size());
@@ -143,9 +185,12 @@ JointExtrema locate_extrema(const Profiles& trajectory, int joint, const std::ve
   const double end = trajectory.duration();
   for (int k = lowest; k <= kHighestAnalysedOrder; ++k) {
     std::vector<Extremum>& list = result.of_order[k];
-    list.push_back({0.0, trajectory.derivative(joint, k, 0.0)});
-    append_sign_changes(trajectory, joint, k + 1, grid, values[k], values[k + 1], peak_tolerance, list);
-    list.push_back({end, trajectory.derivative(joint, k, end)});
+    // The ends are grid points: the scan has their values (the same sums, lane by lane).
+    list.push_back({0.0, values[k].front()});
+    const Extremum last{end, values[k].back()};
+    append_sign_changes(trajectory, joint, k + 1, grid, values[k], values[k + 1], values[k + 2], last.value, options,
+                        list);
+    list.push_back(last);
     if (k > trajectory.continuity()) {
       // A jump is an extremum the next derivative cannot reveal: take both sides.
       const double before = 1e-9 * std::max(1.0, end);
@@ -243,7 +288,7 @@ QuadratureNodes jerk_quadrature(const std::vector<double>& knots, int pieces) {
 
 JointExtrema joint_extrema(const Profiles& trajectory, int joint, const AnalysisOptions& options) {
   return locate_extrema(trajectory, joint, analysis_grid(trajectory, joint, options),
-                        std::clamp(options.lowest_order, 0, kHighestAnalysedOrder), options.peak_tolerance);
+                        std::clamp(options.lowest_order, 0, kHighestAnalysedOrder), options);
 }
 
 Result<bool> check_finite(const Metrics& metrics) {

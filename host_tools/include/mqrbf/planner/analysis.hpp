@@ -64,6 +64,10 @@ struct AnalysisOptions {
   // and in any case at a step below 1e-13·max(1 s, T). A search needs its peaks to ~1e-10
   // of themselves, not their times to 1e-13 s, and saves most of its Newton steps.
   double peak_tolerance = 0.0;
+  // Refine only the extrema of each order that may be among this many largest (by the
+  // grid scan's estimate, a fifth of margin); the rest keep the estimate. 0: every one,
+  // as the verdict and the means (total variation) need.
+  int refine_largest = 0;
 };
 
 inline constexpr int kHighestAnalysedOrder = 3;  // jerk

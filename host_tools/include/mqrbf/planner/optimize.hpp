@@ -42,8 +42,10 @@ struct RelativeBounds {
 
 // The analysis inside a search (SLSQP's constraints, NSGA-II's fitness): a coarser grid
 // and quadrature than analyze()'s defaults, and no position extrema (nothing limits
-// them), peaks refined to 1e-10 of themselves. What a search returns is certified with the defaults.
-inline constexpr AnalysisOptions kSearchAnalysis{16, 2, 8, 1, 1e-12};
+// them), peaks refined to 1e-12 of themselves, and only the few largest of each order
+// (peaks_per_constraint is at most 3 by default; Problem raises refine_largest to it).
+// What a search returns is certified with the defaults.
+inline constexpr AnalysisOptions kSearchAnalysis{16, 2, 8, 1, 1e-12, 3};
 
 struct OptimizeOptions {
   int max_evaluations = 400;
