@@ -148,6 +148,9 @@ class Problem {
  public:
   Problem(const Task& task, const Objective& objective, const OptimizeOptions& options)
       : task_(task), objective_(objective), options_(options) {
+    if (options_.analysis.refine_largest > 0) {
+      options_.analysis.refine_largest = std::max(options_.analysis.refine_largest, options_.peaks_per_constraint);
+    }
     intervals_ = task.knot_count() - 1;
     joints_ = task.joint_count();
     variables_ = intervals_ + joints_;
@@ -203,7 +206,8 @@ class Problem {
     }
     const Trajectory& trajectory = *built;
     const double duration = trajectory.duration();
-    std::vector<double> gradient(static_cast<std::size_t>(intervals_ + 1));
+    // ∂/∂(h_1 … h_{m−1}, σ_joint) of one joint's values
+    const auto parameters = static_cast<std::size_t>(intervals_ + 1);
 
     double jerk_index = 0.0;
     std::vector<double> jerk_index_gradient(n, 0.0);
@@ -211,7 +215,10 @@ class Problem {
                                       ? QuadratureNodes{}
                                       : jerk_quadrature(trajectory.knots, options_.analysis.quadrature_pieces);
     std::vector<double> jerks(nodes.times.size());
-    std::vector<double> jerk_gradients(nodes.times.size() * gradient.size());
+    std::vector<double> jerk_gradients(nodes.times.size() * parameters);
+    std::vector<double> peak_times;
+    std::vector<double> peak_values;
+    std::vector<double> peak_gradients;
     std::size_t row = 0;
     for (int j = 0; j < joints_; ++j) {
       const JointSensitivity& sensitivity = sensitivities[static_cast<std::size_t>(j)];
@@ -221,15 +228,22 @@ class Problem {
       const JointExtrema found = joint_extrema(trajectory, j, options_.analysis);
       for (int k = 1; k <= 3; ++k) {
         const double limit = planning_limit(*task_.limits, j, k);
-        for (const Extremum& e : largest_extrema(found.of_order[k], options_.peaks_per_constraint)) {
+        const std::vector<Extremum> peaks = largest_extrema(found.of_order[k], options_.peaks_per_constraint);
+        peak_times.clear();
+        for (const Extremum& e : peaks) peak_times.push_back(e.time);
+        peak_values.resize(peaks.size());
+        peak_gradients.resize(peaks.size() * parameters);
+        parameter_gradients(trajectory, sensitivity, j, k, peak_times, peak_values.data(), peak_gradients.data());
+        for (std::size_t p = 0; p < peaks.size(); ++p) {
+          const Extremum& e = peaks[p];
+          const double* at = &peak_gradients[p * parameters];
           constraint_values_[row] = std::abs(e.value) / limit - 1.0;
           const double scale = (e.value >= 0.0 ? 1.0 : -1.0) / limit;
-          parameter_gradient(trajectory, sensitivity, j, k, e.time, gradient.data());
           // At t = T the peak's time moves with every interval: dT/dh_l = 1.
           const double end_slope = e.time == duration ? trajectory.derivative(j, k + 1, duration) : 0.0;
           double* out = &constraint_gradient_[row * n];
-          for (int l = 0; l < intervals_; ++l) out[l] = scale * (gradient[static_cast<std::size_t>(l)] + end_slope);
-          out[sigma_column] = scale * gradient[static_cast<std::size_t>(intervals_)];
+          for (int l = 0; l < intervals_; ++l) out[l] = scale * (at[l] + end_slope);
+          out[sigma_column] = scale * at[intervals_];
           ++row;
         }
       }
@@ -237,13 +251,13 @@ class Problem {
       if (objective_.mode == Objective::Mode::min_time) continue;  // JM is not needed
       // JM_j = √(I/T), I = ∫ q'''² dt; dI/dp = ∫ 2 q''' ∂q'''/∂p dt + q'''(T)²·dT/dp.
       double integral = 0.0;
-      std::vector<double> integral_gradient(gradient.size(), 0.0);
+      std::vector<double> integral_gradient(parameters, 0.0);
       parameter_gradients(trajectory, sensitivity, j, 3, nodes.times, jerks.data(), jerk_gradients.data());
       for (std::size_t q = 0; q < jerks.size(); ++q) {
         const double weight = nodes.weights[q];
         integral += weight * jerks[q] * jerks[q];
-        const double* at = &jerk_gradients[q * gradient.size()];
-        for (std::size_t p = 0; p < gradient.size(); ++p) integral_gradient[p] += weight * 2.0 * jerks[q] * at[p];
+        const double* at = &jerk_gradients[q * parameters];
+        for (std::size_t p = 0; p < parameters; ++p) integral_gradient[p] += weight * 2.0 * jerks[q] * at[p];
       }
       const double end_jerk = trajectory.derivative(j, 3, duration);
       const double rms = std::sqrt(integral / duration);
@@ -255,7 +269,7 @@ class Problem {
               (d_integral / duration - integral / (duration * duration)) / (2.0 * rms);
         }
         jerk_index_gradient[sigma_column] +=
-            integral_gradient[static_cast<std::size_t>(intervals_)] / duration / (2.0 * rms);
+            integral_gradient[parameters - 1] / duration / (2.0 * rms);
       }
     }
 
@@ -555,11 +569,17 @@ bool within_planning_limits(const Task& task, const Metrics& metrics) {
   return worst_utilisation(task, metrics).ratio() <= 1.0 - 0.5 * kPlanningMargin;
 }
 
+// The verdict's grid and refinement for the limited orders only: what fit_to_limits
+// needs of a trajectory (its peaks of v, a and j), without positions.
+constexpr AnalysisOptions kLimitsAnalysis{.lowest_order = 1};
+
 // Scales c in time (both ways) until its binding limit sits on its planning limit:
 // derivative k scales as 1/s^k when every interval and σ scale by s, so with null
-// boundary values one step is exact; other boundary values take a few. The shortest
-// stretch that met every limit is the answer.
+// boundary values one step is exact and is not analysed again (its peaks are the
+// analysed ones over s^k; every caller certifies what it keeps); other boundary values
+// take a few. The shortest stretch that met every limit is the answer.
 Result<Candidate> fit_to_limits(const Task& task, Candidate c) {
+  const bool exact = task.stretches_exactly();
   std::optional<Candidate> fitted;
   double fitted_time = HUGE_VAL;
   std::optional<Error> failure;
@@ -570,8 +590,12 @@ Result<Candidate> fit_to_limits(const Task& task, Candidate c) {
       failure = trajectory.error();
       break;
     }
-    const Metrics metrics = analyze(*trajectory);
+    const Metrics metrics = analyze(*trajectory, kLimitsAnalysis);
     const double factor = stretch_to_planning_limits(task, metrics);
+    if (exact && factor > 1e-3 && factor < 1e3) {
+      stretch(c, factor);
+      return c;
+    }
     // A boundary value the stretch cannot scale (a prescribed moving start) can make
     // the peaks grow with the stretch: then no stretch will do.
     if (round > 0 && !fitted && factor >= previous_factor) break;

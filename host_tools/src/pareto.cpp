@@ -39,17 +39,8 @@ std::optional<Metrics> metrics_of(const Task& task, const Candidate& c, const An
   return analyze(*trajectory, options);
 }
 
-// Every joint at rest (or free) at both ends: stretching by s then scales T by s and
-// JM (a sum of RMS jerks) by 1/s^3 exactly.
-bool stretches_exactly(const Task& task) {
-  for (int j = 0; j < task.joint_count(); ++j) {
-    if (!task.boundary.at_rest(j)) return false;
-  }
-  return true;
-}
-
 std::optional<Repaired> repair(const Task& task, Candidate c, const AnalysisOptions& options) {
-  const bool exact = stretches_exactly(task);
+  const bool exact = task.stretches_exactly();
   for (int round = 0; round < 4; ++round) {
     const std::optional<Metrics> metrics = metrics_of(task, c, options);
     if (!metrics) return std::nullopt;

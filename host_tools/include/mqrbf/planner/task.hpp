@@ -142,6 +142,14 @@ struct Task {
 
   int joint_count() const { return static_cast<int>(joints.size()); }
   int knot_count() const { return static_cast<int>(waypoints.rows()); }
+  // Every joint at rest (or free) at both ends: stretching a plan in time by s then
+  // scales its k-th derivative by exactly 1/s^k, so T by s and JM by 1/s^3.
+  bool stretches_exactly() const {
+    for (int j = 0; j < joint_count(); ++j) {
+      if (!boundary.at_rest(j)) return false;
+    }
+    return true;
+  }
 };
 
 // Hard limits of a task file, checked before anything proportional to them is built.
