@@ -290,21 +290,35 @@ void Trajectory::derivatives(int joint, double t, int first, int count, double* 
   evaluate_basis<double>(jt.shape(kernel), jt.basis, t, first, count, out);
 }
 
+namespace {
+
+constexpr std::size_t kTimeLanes = 4;
+using TimeLanes = Lanes<double, kTimeLanes>;
+
+// Times four at a time: each(t) evaluates a group (a last group short of four repeats
+// its first time), then take(i, lane) reads time i's results out of their lane.
+template <typename Each, typename Take>
+void in_lane_groups(std::span<const double> times, Each each, Take take) {
+  for (std::size_t i = 0; i < times.size(); i += kTimeLanes) {
+    TimeLanes t = TimeLanes::broadcast(times[i]);
+    for (std::size_t lane = 1; lane < kTimeLanes && i + lane < times.size(); ++lane) t.v[lane] = times[i + lane];
+    each(t);
+    for (std::size_t lane = 0; lane < kTimeLanes && i + lane < times.size(); ++lane) take(i + lane, lane);
+  }
+}
+
+}  // namespace
+
 void Trajectory::derivatives_at(int joint, std::span<const double> times, int first, int count, double* out) const {
-  constexpr int kLanes = 4;
-  using Lane = Lanes<double, kLanes>;
   const JointTrajectory& jt = joints[static_cast<std::size_t>(joint)];
   const KernelShape<double> shape = jt.shape(kernel);
   const auto stride = static_cast<std::size_t>(count);
-  for (std::size_t i = 0; i < times.size(); i += kLanes) {
-    Lane t = Lane::broadcast(times[i]);  // a last group short of four repeats its first time
-    for (std::size_t lane = 1; lane < kLanes && i + lane < times.size(); ++lane) t.v[lane] = times[i + lane];
-    Lane values[Profiles::kMaxOrder + 1];
-    evaluate_basis(shape, std::span<const BasisTerm<double>>(jt.basis), t, first, count, values);
-    for (std::size_t lane = 0; lane < kLanes && i + lane < times.size(); ++lane) {
-      for (std::size_t k = 0; k < stride; ++k) out[(i + lane) * stride + k] = values[k].v[lane];
-    }
-  }
+  TimeLanes values[Profiles::kMaxOrder + 1];
+  in_lane_groups(
+      times, [&](const TimeLanes& t) { evaluate_basis(shape, std::span<const BasisTerm<double>>(jt.basis), t, first, count, values); },
+      [&](std::size_t i, std::size_t lane) {
+        for (std::size_t k = 0; k < stride; ++k) out[i * stride + k] = values[k].v[lane];
+      });
 }
 
 State Trajectory::at_time(double t) const {
@@ -385,19 +399,15 @@ double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& 
 
 void parameter_gradients(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
                          std::span<const double> times, double* values, double* out) {
-  constexpr std::size_t kLanes = 4;
-  using Lane = Lanes<double, kLanes>;
   const auto parameters = static_cast<std::size_t>(sensitivity.weight.cols());
-  std::vector<Lane> gradient(parameters);
-  for (std::size_t i = 0; i < times.size(); i += kLanes) {
-    Lane t = Lane::broadcast(times[i]);  // a last group short of four repeats its first time
-    for (std::size_t lane = 1; lane < kLanes && i + lane < times.size(); ++lane) t.v[lane] = times[i + lane];
-    const Lane value = parameter_gradient_at(trajectory, sensitivity, joint, order, t, gradient.data());
-    for (std::size_t lane = 0; lane < kLanes && i + lane < times.size(); ++lane) {
-      values[i + lane] = value.v[lane];
-      for (std::size_t p = 0; p < parameters; ++p) out[(i + lane) * parameters + p] = gradient[p].v[lane];
-    }
-  }
+  std::vector<TimeLanes> gradient(parameters);
+  TimeLanes value;
+  in_lane_groups(
+      times, [&](const TimeLanes& t) { value = parameter_gradient_at(trajectory, sensitivity, joint, order, t, gradient.data()); },
+      [&](std::size_t i, std::size_t lane) {
+        values[i] = value.v[lane];
+        for (std::size_t p = 0; p < parameters; ++p) out[i * parameters + p] = gradient[p].v[lane];
+      });
 }
 
 Result<Trajectory> interpolate(const InterpolationProblem& problem) { return interpolate(problem, nullptr); }

@@ -42,7 +42,7 @@ MQRBF_ALWAYS_INLINE constexpr void accumulate_term(const KernelShape<Scalar>& sh
   }
 }
 
-// One shape in every lane (see broadcast_to).
+// One shape in every lane (see broadcast_to; itself when Lane is Scalar).
 template <typename Lane, typename Scalar>
 MQRBF_ALWAYS_INLINE constexpr KernelShape<Lane> broadcast_shape(const KernelShape<Scalar>& shape) {
   return {shape.type, broadcast_to<Lane>(shape.sigma_sq), broadcast_to<Lane>(shape.inv_sigma_sq),
@@ -51,75 +51,42 @@ MQRBF_ALWAYS_INLINE constexpr KernelShape<Lane> broadcast_shape(const KernelShap
 
 namespace detail {
 
-template <KernelType K, typename Scalar>
-constexpr void evaluate_basis_of(const KernelShape<Scalar>& shape, std::span<const BasisTerm<Scalar>> terms, Scalar t,
-                                 int first, int count, Scalar* out) {
+// The terms' sum for the kernel K, the shape already in the lane type (see evaluate_basis).
+template <KernelType K, typename Scalar, typename Lane>
+constexpr void evaluate_basis_of(const KernelShape<Lane>& shape, std::span<const BasisTerm<Scalar>> terms,
+                                 const Lane& t, int first, int count, Lane* out) {
   for (const BasisTerm<Scalar>& term : terms) {
-    accumulate_term<K>(shape, t - term.center, term.weight, term.order + first, count, out);
-  }
-}
-
-template <KernelType K, typename Scalar, int N>
-constexpr void evaluate_basis_at_lanes_of(const KernelShape<Lanes<Scalar, N>>& shape,
-                                          std::span<const BasisTerm<Scalar>> terms, const Lanes<Scalar, N>& t,
-                                          int first, int count, Lanes<Scalar, N>* out) {
-  using Lane = Lanes<Scalar, N>;
-  for (const BasisTerm<Scalar>& term : terms) {
-    accumulate_term<K>(shape, t - Lane::broadcast(term.center), Lane::broadcast(term.weight), term.order + first,
-                       count, out);
+    accumulate_term<K>(shape, t - broadcast_to<Lane>(term.center), broadcast_to<Lane>(term.weight),
+                       term.order + first, count, out);
   }
 }
 
 }  // namespace detail
 
-// out[i] = q^(first + i)(t) for i = 0 … count−1.
+// out[i] = q^(first + i)(t) for i = 0 … count−1. Lane is Scalar (one time) or
+// Lanes<Scalar, N> (N times at once, one per lane: the planner scans its analysis grid
+// this way, SIMD where the target has it); either way the same accumulate_term.
 // Requires kMaxBasisOrder + first + count − 1 ≤ kMaxKernelDerivative.
-template <typename Scalar>
+template <typename Scalar, typename Lane>
 constexpr void evaluate_basis(const KernelShape<Scalar>& shape, std::span<const BasisTerm<Scalar>> terms,
-                              Scalar t, int first, int count, Scalar* out) {
+                              const Lane& t, int first, int count, Lane* out) {
   static_assert(kMaxBasisOrder <= kMaxKernelDerivative);
-  for (int i = 0; i < count; ++i) {
-    out[i] = Scalar(0);
-  }
-  switch (shape.type) {
-    case KernelType::multiquadric:
-      detail::evaluate_basis_of<KernelType::multiquadric>(shape, terms, t, first, count, out);
-      return;
-    case KernelType::gaussian:
-      detail::evaluate_basis_of<KernelType::gaussian>(shape, terms, t, first, count, out);
-      return;
-    case KernelType::inverse_multiquadric:
-      detail::evaluate_basis_of<KernelType::inverse_multiquadric>(shape, terms, t, first, count, out);
-      return;
-    case KernelType::inverse_quadric:
-      detail::evaluate_basis_of<KernelType::inverse_quadric>(shape, terms, t, first, count, out);
-      return;
-  }
-}
-
-// The same at N times at once, one per lane: out[i] holds q^(first + i) at each. The
-// planner scans its analysis grid this way, N grid points per pass over the terms (SIMD
-// where the target has it), with the same accumulate_term.
-template <typename Scalar, int N>
-constexpr void evaluate_basis(const KernelShape<Scalar>& shape, std::span<const BasisTerm<Scalar>> terms,
-                              const Lanes<Scalar, N>& t, int first, int count, Lanes<Scalar, N>* out) {
-  using Lane = Lanes<Scalar, N>;
   const KernelShape<Lane> lanes = broadcast_shape<Lane>(shape);
   for (int i = 0; i < count; ++i) {
     out[i] = Lane(0);
   }
   switch (shape.type) {
     case KernelType::multiquadric:
-      detail::evaluate_basis_at_lanes_of<KernelType::multiquadric>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_of<KernelType::multiquadric>(lanes, terms, t, first, count, out);
       return;
     case KernelType::gaussian:
-      detail::evaluate_basis_at_lanes_of<KernelType::gaussian>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_of<KernelType::gaussian>(lanes, terms, t, first, count, out);
       return;
     case KernelType::inverse_multiquadric:
-      detail::evaluate_basis_at_lanes_of<KernelType::inverse_multiquadric>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_of<KernelType::inverse_multiquadric>(lanes, terms, t, first, count, out);
       return;
     case KernelType::inverse_quadric:
-      detail::evaluate_basis_at_lanes_of<KernelType::inverse_quadric>(lanes, terms, t, first, count, out);
+      detail::evaluate_basis_of<KernelType::inverse_quadric>(lanes, terms, t, first, count, out);
       return;
   }
 }
