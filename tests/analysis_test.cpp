@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "mqrbf/planner/optimize.hpp"
+#include "random_tasks.hpp"
 #include "test_support.hpp"
 
 namespace mqrbf::planner {
@@ -55,6 +57,54 @@ TEST_P(AnalysisOnPuma, PeaksMatchDenseSamplingAndAreNeverExceededByIt) {
       EXPECT_NEAR(std::abs(t.derivative(j, k, located[k].time)), located[k].value, 1e-9 * located[k].value);
     }
   }
+}
+
+// A search refines only the extrema that may be among the few it constrains, and stops
+// Newton on a bound of the local quadratic's error (AnalysisOptions::refine_largest,
+// peak_tolerance). Against the same grid refined in full, to the verdict's 1e-13 s,
+// over random tasks of every kernel, form and end condition: the largest three of
+// every order are the same extrema, to 1e-7 of the joint's peak (the sums' own
+// rounding reaches 1e-9 of it where large weights cancel) and, where they are more
+// than rounding, 1e-6 of T.
+TEST(Analysis, SearchFindsTheLargestExtremaAsFullRefinementDoes) {
+  AnalysisOptions full = kSearchAnalysis;
+  full.refine_largest = 0;
+  full.peak_tolerance = 0.0;
+  int compared = 0;
+  for (int index = 0; index < 120; ++index) {
+    const Task task = testing::random_task(5, index);
+    const Result<Candidate> start = feasible_start(task);
+    if (!start) continue;
+    const Result<Trajectory> built = interpolate(interpolation_problem(task, start->intervals, start->sigma));
+    if (!built) continue;
+    const double T = built->duration();
+    for (int j = 0; j < built->joint_count(); ++j) {
+      const JointExtrema searched = joint_extrema(*built, j, kSearchAnalysis);
+      const JointExtrema refined = joint_extrema(*built, j, full);
+      for (int k = 1; k <= 3; ++k) {
+        std::vector<Extremum> largest = searched.of_order[k];
+        std::sort(largest.begin(), largest.end(),
+                  [](const Extremum& a, const Extremum& b) { return std::abs(a.value) > std::abs(b.value); });
+        largest.resize(std::min<std::size_t>(largest.size(), 3));
+        const std::vector<Extremum>& all = refined.of_order[k];
+        ASSERT_EQ(searched.of_order[k].size(), all.size()) << task.source << " joint " << j << " order " << k;
+        double peak = 0.0;
+        for (const Extremum& e : all) peak = std::max(peak, std::abs(e.value));
+        for (const Extremum& e : largest) {
+          const auto same = std::min_element(all.begin(), all.end(), [&](const Extremum& a, const Extremum& b) {
+            return std::abs(a.time - e.time) < std::abs(b.time - e.time);
+          });
+          // (Where a value is rounding noise, at an end at rest, so is its time.)
+          if (std::abs(same->value) > 1e-6 * peak) {
+            EXPECT_NEAR(e.time, same->time, 1e-6 * T) << task.source << " joint " << j << " order " << k;
+          }
+          EXPECT_NEAR(e.value, same->value, 1e-7 * peak) << task.source << " joint " << j << " order " << k;
+        }
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 500);
 }
 
 // The grid follows σ, not only the intervals: with σ a thousandth of the intervals (a
