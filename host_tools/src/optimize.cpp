@@ -1216,16 +1216,12 @@ Result<Optimized> optimize(const Task& task, const Objective& objective, const O
       }
     }
   }
-  // Starts that all end on one T (to 1e-5) found one valley from different points: the
-  // polish is skipped there. Of the 195 random tasks (seed 11) that plan, 55 agree; the
-  // polish shortened none of them by 0.01 %, and skipping it takes their evaluations
-  // from 410 to 108 (median).
-  const bool starts_agree =
-      best && best->starts.values.size() > 1 &&
-      std::all_of(best->starts.values.begin(), best->starts.values.end(),
-                  [&](double T) { return std::abs(T - best->trajectory.duration()) <= 1e-5 * best->trajectory.duration(); });
-  if (best && min_time && starts_agree) best->report.status += "; every start ended on this T, so no polish";
-  if (best && min_time && !starts_agree) {
+  // Every minimum-time plan is polished, also where every start ended on one T (to
+  // 1e-5), which is no sign of one valley: random-11-221's four starts end on
+  // 14.59212 s with three σ left where the first start put them, and the polish finds
+  // 14.51197 s with one σ at its upper bound (the independent probes' plan). Skipping
+  // it there saved 300 evaluations per such task and never cost 0.01 % on tasks 0–199.
+  if (best && min_time) {
     int evaluations = 0;
     const double before = best->trajectory.duration();
     polish(task, options, *start, *best, evaluations);

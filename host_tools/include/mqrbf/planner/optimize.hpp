@@ -65,12 +65,11 @@ struct OptimizeOptions {
   // Start k is the same for any starts > k, so more starts never do worse.
   int starts = 1;
   std::uint64_t seed = 1;
-  // Minimum time only: after the starts, unless they all ended on one T, the plan is
-  // polished by rounds of a JM solve at its T followed by a shortest-stretch solve, the
-  // first round also from starts / 4 more draws and from the first start's shape at
-  // 0.99 T (optimize.cpp, polish), at most 6
-  // rounds and this many evaluations (a count, so the answer does not depend on the
-  // machine's load); a run the budget cuts short says so in its report's status.
+  // Minimum time only: after the starts the plan is polished by rounds of a JM solve at
+  // its T followed by a shortest-stretch solve, the first round also from starts / 4
+  // more draws and from the first start's shape at 0.99 T (optimize.cpp, polish), at
+  // most 6 rounds and this many evaluations (a count, so the answer does not depend on
+  // the machine's load); a run the budget cuts short says so in its report's status.
   int polish_evaluations = 4000;
   // Called after every start, for progress bars.
   std::function<void(int done, int total)> progress;
