@@ -708,6 +708,34 @@ TEST(Issue11, MinimumTimeFindsTheShorterOfTwoSigmaValleys) {
   EXPECT_TRUE(certify(fastest->trajectory, task).safe());
 }
 
+// Starts that all end on one T are no sign of one valley (random-11-221: five joints,
+// four knots, MQ). A fixed-T plan at 0.995 of that T from four starts of another seed,
+// certified by the verdict, shows a shorter plan exists; the min-time plan must be at
+// least as short, which it is only because the polish runs there too.
+TEST(Issue11, MinimumTimePolishesWhereEveryStartEndsOnOneT) {
+  const Task task = testing::random_task(11, 221);
+  OptimizeOptions options;
+  options.starts = 4;
+  options.polish_evaluations = 0;  // the starts alone
+  const Result<Optimized> unpolished = optimize(task, min_time(), options);
+  ASSERT_TRUE(unpolished) << unpolished.error().message;
+  const double T = unpolished->trajectory.duration();
+  for (const double start : unpolished->starts.values) EXPECT_NEAR(start, T, 1e-5 * T);
+
+  OptimizeOptions other_seed;
+  other_seed.starts = 4;
+  other_seed.seed = 2;
+  const Result<Optimized> shorter = optimize(task, Objective::fixed_time(0.995 * T), other_seed);
+  ASSERT_TRUE(shorter) << shorter.error().message;
+  ASSERT_TRUE(certify(shorter->trajectory, task).safe());
+
+  options.polish_evaluations = OptimizeOptions{}.polish_evaluations;
+  const Result<Optimized> fastest = optimize(task, min_time(), options);
+  ASSERT_TRUE(fastest) << fastest.error().message;
+  EXPECT_LE(fastest->trajectory.duration(), shorter->trajectory.duration()) << fastest->report.status;
+  EXPECT_TRUE(certify(fastest->trajectory, task).safe());
+}
+
 // The min-time polish is bounded by a count of evaluations, not a time: the same task
 // gives the same plan to the last bit, and a budget too small to polish stops it,
 // says so, and still returns a certified plan, the unpolished (longer) one.
