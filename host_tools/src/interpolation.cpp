@@ -314,8 +314,9 @@ void Trajectory::derivatives_at(int joint, std::span<const double> times, int fi
   const KernelShape<double> shape = jt.shape(kernel);
   const auto stride = static_cast<std::size_t>(count);
   TimeLanes values[Profiles::kMaxOrder + 1];
+  const std::span<const BasisTerm<double>> terms(jt.basis);
   in_lane_groups(
-      times, [&](const TimeLanes& t) { evaluate_basis(shape, std::span<const BasisTerm<double>>(jt.basis), t, first, count, values); },
+      times, [&](const TimeLanes& t) { evaluate_basis(shape, terms, t, first, count, values); },
       [&](std::size_t i, std::size_t lane) {
         for (std::size_t k = 0; k < stride; ++k) out[i * stride + k] = values[k].v[lane];
       });
@@ -403,7 +404,10 @@ void parameter_gradients(const Trajectory& trajectory, const JointSensitivity& s
   std::vector<TimeLanes> gradient(parameters);
   TimeLanes value;
   in_lane_groups(
-      times, [&](const TimeLanes& t) { value = parameter_gradient_at(trajectory, sensitivity, joint, order, t, gradient.data()); },
+      times,
+      [&](const TimeLanes& t) {
+        value = parameter_gradient_at(trajectory, sensitivity, joint, order, t, gradient.data());
+      },
       [&](std::size_t i, std::size_t lane) {
         values[i] = value.v[lane];
         for (std::size_t p = 0; p < parameters; ++p) out[i * parameters + p] = gradient[p].v[lane];

@@ -59,10 +59,12 @@ struct AnalysisOptions {
   // Extrema of lower orders are not searched (a search that constrains v, a and j only);
   // their lists stay empty, and their peaks and means read 0.
   int lowest_order = 0;
-  // Refinement of an extremum ends where its Newton correction to the value, ½·q^(k+1)·step,
-  // is below this share of the value (the residual error is smaller by about step/σ),
-  // and in any case at a step below 1e-13·max(1 s, T). A search needs its peaks to ~1e-10
-  // of themselves, not their times to 1e-13 s, and saves most of its Newton steps.
+  // Refinement of an extremum ends where the peak of the local quadratic (from q^(k),
+  // q^(k+1), q^(k+2) at the last point) is within this share of the true value, its
+  // error |q^(k+3)|·|step|³/6 bounded from the scan, and in any case at a step below
+  // 1e-13·max(1 s, T). A search needs its peaks to ~1e-12 of themselves, not their
+  // times to 1e-13 s, and is spared most of its Newton steps; 0 (the verdict) refines
+  // to the step.
   double peak_tolerance = 0.0;
   // Refine only the extrema of each order that may be among this many largest (by the
   // grid scan's estimate, a fifth of margin); the rest keep the estimate. 0: every one,
