@@ -1,7 +1,7 @@
 // One SLSQP solve of the PUMA task (Tables 4–5) per mode and form; minimum time also
 // with its polish (the library's default, 1 start) and both modes as `mqrbf plan` runs
-// them (4 starts); and one NSGA-II front with the paper's settings. A Python/SciPy SLSQP with sampled constraints and
-// numerical gradients takes about a second on this machine.
+// them (4 starts); and one NSGA-II front with the paper's settings. A Python/SciPy
+// SLSQP with sampled constraints and numerical gradients takes about a second here.
 //   build/bin/mqrbf_bench_planning
 #include <benchmark/benchmark.h>
 

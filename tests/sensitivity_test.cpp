@@ -67,9 +67,16 @@ TEST_P(Sensitivity, GradientMatchesFiniteDifferences) {
   const double step = GetParam().form == Form::paper ? 1e-4 : 1e-6;
   for (int joint : {0, 3}) {
     for (int order = 0; order <= 3; ++order) {
-      for (double t : {0.7, 4.1, 8.5}) {
-        std::vector<double> gradient(static_cast<std::size_t>(m));
-        parameter_gradient(base, sensitivities[static_cast<std::size_t>(joint)], joint, order, t, gradient.data());
+      // Three times in one call: one group of lanes, its last lane a repeat.
+      const std::vector<double> times{0.7, 4.1, 8.5};
+      std::vector<double> values(times.size());
+      std::vector<double> gradients(times.size() * static_cast<std::size_t>(m));
+      parameter_gradients(base, sensitivities[static_cast<std::size_t>(joint)], joint, order, times, values.data(),
+                          gradients.data());
+      for (std::size_t i = 0; i < times.size(); ++i) {
+        const double t = times[i];
+        EXPECT_DOUBLE_EQ(values[i], base.derivative(joint, order, t)) << "joint " << joint << " order " << order << " t " << t;
+        const double* gradient = &gradients[i * static_cast<std::size_t>(m)];
         for (int p = 0; p < m; ++p) {
           double& parameter = p < m - 1 ? intervals[static_cast<std::size_t>(p)] : sigma[static_cast<std::size_t>(joint)];
           const double saved = parameter;
@@ -79,7 +86,7 @@ TEST_P(Sensitivity, GradientMatchesFiniteDifferences) {
           const double down = build(nullptr).derivative(joint, order, t);
           parameter = saved;
           const double numeric = (up - down) / (2 * step);
-          EXPECT_NEAR(gradient[static_cast<std::size_t>(p)], numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
+          EXPECT_NEAR(gradient[p], numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
               << "joint " << joint << " order " << order << " t " << t << " parameter " << p;
         }
       }

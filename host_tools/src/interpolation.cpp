@@ -393,11 +393,6 @@ Scalar parameter_gradient_at(const Trajectory& trajectory, const JointSensitivit
 
 }  // namespace
 
-double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
-                          double t, double* out) {
-  return parameter_gradient_at(trajectory, sensitivity, joint, order, t, out);
-}
-
 void parameter_gradients(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
                          std::span<const double> times, double* values, double* out) {
   const auto parameters = static_cast<std::size_t>(sensitivity.weight.cols());

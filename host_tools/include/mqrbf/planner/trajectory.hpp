@@ -77,12 +77,9 @@ Result<Trajectory> interpolate(const InterpolationProblem& problem);
 // (∂w = −A⁻¹·∂A·w) for the optimiser's analytic gradients.
 Result<Trajectory> interpolate(const InterpolationProblem& problem, std::vector<JointSensitivity>* sensitivities);
 
-// ∂q^(order)(t)/∂p of one joint at a fixed time t, p = (h_1 … h_{m−1}, σ_joint):
-// out must hold m entries. order 0 … 3. Returns q^(order)(t), which comes with it.
-double parameter_gradient(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
-                        double t, double* out);
-// The same at many times at once (four per pass): values[i] = q^(order)(times[i]) and
-// its gradient in out[i·m … i·m + m − 1].
+// ∂q^(order)(t)/∂p of one joint at fixed times, p = (h_1 … h_{m−1}, σ_joint), four
+// times per pass: values[i] = q^(order)(times[i]) (it comes with the gradient) and its
+// gradient in out[i·m … i·m + m − 1]. order 0 … 3.
 void parameter_gradients(const Trajectory& trajectory, const JointSensitivity& sensitivity, int joint, int order,
                          std::span<const double> times, double* values, double* out);
 
